@@ -289,8 +289,10 @@ mod tests {
 
     #[test]
     fn invalid_parameters_are_named() {
-        let mut params = Parameters::default();
-        params.youngs_modulus = f64::NAN;
+        let params = Parameters {
+            youngs_modulus: f64::NAN,
+            ..Parameters::default()
+        };
         let err = Plant::new(params).unwrap_err();
         assert!(matches!(
             err,
