@@ -1,0 +1,314 @@
+//! The five tuned gains of Eqs. (22)–(23) and the first-order (relative degree 1) law.
+
+use crate::{IsmcError, OddPower, Switching};
+
+/// The five tuned gains of Eqs. (22)–(23).
+///
+/// The order used everywhere (command line, PSO search space, [`IsmcGains::to_array`]) is
+/// k, ξ, μ, c, δ. [`IsmcGains::new`] and [`IsmcGains::from_slice`] validate; the fields are public
+/// for reading, and a struct literal bypasses validation (the control law still refuses c = 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IsmcGains {
+    /// k, the linear reaching gain (Eqs. 7, 23); ≥ 0.
+    pub reaching_gain: f64,
+    /// ξ, the gain of the switching term sw(s) (Eqs. 7, 23); ≥ 0.
+    pub switching_gain: f64,
+    /// μ, the gain of the terminal term s^{p/q} (Eqs. 7, 23); ≥ 0.
+    pub terminal_gain: f64,
+    /// c, the surface gain of Eq. (22); > 0 because Eq. (23) divides by it.
+    pub surface_gain: f64,
+    /// δ, the gain of the error integral in the surface (Eqs. 2, 22); ≥ 0.
+    pub integral_gain: f64,
+}
+
+impl IsmcGains {
+    /// The gains the paper reports after PSO tuning: k = 42.02, ξ = 90.68, μ = 0.89, c = 0.34,
+    /// δ = 0.0013.
+    pub const PAPER: Self = Self {
+        reaching_gain: 42.02,
+        switching_gain: 90.68,
+        terminal_gain: 0.89,
+        surface_gain: 0.34,
+        integral_gain: 0.0013,
+    };
+
+    /// The number of gains, the length of [`IsmcGains::to_array`].
+    pub const COUNT: usize = 5;
+
+    /// Validated gains in the order k, ξ, μ, c, δ.
+    ///
+    /// # Errors
+    /// [`IsmcError::InvalidGain`] if k, ξ, μ or δ is negative or not finite;
+    /// [`IsmcError::InvalidSurfaceGain`] if c is not positive and finite.
+    pub fn new(
+        reaching_gain: f64,
+        switching_gain: f64,
+        terminal_gain: f64,
+        surface_gain: f64,
+        integral_gain: f64,
+    ) -> Result<Self, IsmcError> {
+        check_gain("reaching_gain", reaching_gain)?;
+        check_gain("switching_gain", switching_gain)?;
+        check_gain("terminal_gain", terminal_gain)?;
+        if !(surface_gain.is_finite() && surface_gain > 0.0) {
+            return Err(IsmcError::InvalidSurfaceGain(surface_gain));
+        }
+        check_gain("integral_gain", integral_gain)?;
+        Ok(Self {
+            reaching_gain,
+            switching_gain,
+            terminal_gain,
+            surface_gain,
+            integral_gain,
+        })
+    }
+
+    /// Validated gains from exactly five values in the order k, ξ, μ, c, δ.
+    ///
+    /// # Errors
+    /// [`IsmcError::WrongGainCount`] if `g` does not hold five values, otherwise as
+    /// [`IsmcGains::new`].
+    pub fn from_slice(g: &[f64]) -> Result<Self, IsmcError> {
+        match *g {
+            [k, xi, mu, c, delta] => Self::new(k, xi, mu, c, delta),
+            _ => Err(IsmcError::WrongGainCount {
+                expected: Self::COUNT,
+                got: g.len(),
+            }),
+        }
+    }
+
+    /// The gains in the order k, ξ, μ, c, δ.
+    #[must_use]
+    pub fn to_array(&self) -> [f64; 5] {
+        [
+            self.reaching_gain,
+            self.switching_gain,
+            self.terminal_gain,
+            self.surface_gain,
+            self.integral_gain,
+        ]
+    }
+}
+
+/// Checks that a gain is finite and ≥ 0.
+pub(crate) fn check_gain(name: &'static str, value: f64) -> Result<(), IsmcError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(IsmcError::InvalidGain { name, value })
+    }
+}
+
+/// The first-order (relative degree n = 1) integral sliding mode law of Eqs. (22)–(23), with the
+/// extra surface gain c of Eq. (22).
+///
+/// The controller is stateless: the caller owns the error integral I = ∫e₁ (SPEC §4 advances it by
+/// the rectangle rule after computing u). For a stateful controller of any relative degree see
+/// `Ismc` (being built).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FirstOrderIsmc {
+    gains: IsmcGains,
+    switching: Switching,
+    power: OddPower,
+}
+
+impl FirstOrderIsmc {
+    /// A first-order law from its gains, its switching function and the terminal power p/q.
+    #[must_use]
+    pub fn new(gains: IsmcGains, switching: Switching, power: OddPower) -> Self {
+        Self {
+            gains,
+            switching,
+            power,
+        }
+    }
+
+    /// The gains.
+    #[must_use]
+    pub fn gains(&self) -> &IsmcGains {
+        &self.gains
+    }
+
+    /// The switching function sw(·).
+    #[must_use]
+    pub fn switching(&self) -> Switching {
+        self.switching
+    }
+
+    /// The terminal power p/q.
+    #[must_use]
+    pub fn power(&self) -> OddPower {
+        self.power
+    }
+
+    /// The sliding surface of Eq. (22): s = c·e₁ + δ·I, with I = ∫e₁.
+    #[inline]
+    #[must_use]
+    pub fn surface(&self, e1: f64, integral: f64) -> f64 {
+        self.gains.surface_gain * e1 + self.gains.integral_gain * integral
+    }
+
+    /// The control law of Eq. (23), as SPEC §3 writes it:
+    ///
+    /// u = −(c·L_f h + δ·e₁ + k·s + ξ·sw(s) + μ·s^{p/q}) / (c·L_g h).
+    ///
+    /// There is no ẏ_d term: the reference is piecewise constant (SPEC §3). Non-finite `lie_f_h`,
+    /// `e1` or `s` propagate into u; the caller checks the state.
+    ///
+    /// # Errors
+    /// [`IsmcError::SingularInputGain`] if L_g h is zero or not finite;
+    /// [`IsmcError::InvalidSurfaceGain`] if c (set through a struct literal) is zero or not finite.
+    #[inline]
+    pub fn control(&self, lie_f_h: f64, lie_g_h: f64, e1: f64, s: f64) -> Result<f64, IsmcError> {
+        let g = &self.gains;
+        let denominator = g.surface_gain * lie_g_h;
+        if !(denominator.is_finite() && denominator != 0.0) {
+            return Err(if g.surface_gain.is_finite() && g.surface_gain != 0.0 {
+                IsmcError::SingularInputGain(lie_g_h)
+            } else {
+                IsmcError::InvalidSurfaceGain(g.surface_gain)
+            });
+        }
+        let numerator = g.surface_gain * lie_f_h
+            + g.integral_gain * e1
+            + g.reaching_gain * s
+            + g.switching_gain * self.switching.apply(s)
+            + g.terminal_gain * self.power.apply(s);
+        Ok(-numerator / denominator)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn paper_gains_round_trip() {
+        let g = IsmcGains::PAPER;
+        assert_eq!(g.to_array(), [42.02, 90.68, 0.89, 0.34, 0.0013]);
+        assert_eq!(IsmcGains::from_slice(&g.to_array()), Ok(g));
+        assert_eq!(IsmcGains::new(42.02, 90.68, 0.89, 0.34, 0.0013), Ok(g));
+    }
+
+    #[test]
+    fn gain_validation_names_the_offender() {
+        let e = IsmcGains::new(-1.0, 1.0, 1.0, 1.0, 1.0).unwrap_err();
+        assert_eq!(
+            e,
+            IsmcError::InvalidGain {
+                name: "reaching_gain",
+                value: -1.0
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            "gain `reaching_gain` must be finite and >= 0, got -1"
+        );
+        for (i, name) in [
+            (1, "switching_gain"),
+            (2, "terminal_gain"),
+            (4, "integral_gain"),
+        ] {
+            let mut v = [1.0; 5];
+            v[i] = f64::NAN;
+            match IsmcGains::from_slice(&v) {
+                Err(IsmcError::InvalidGain { name: n, value }) => {
+                    assert_eq!(n, name);
+                    assert!(value.is_nan());
+                }
+                other => panic!("expected InvalidGain for {name}, got {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn surface_gain_must_be_positive() {
+        for c in [0.0, -0.5, f64::INFINITY] {
+            let e = IsmcGains::new(1.0, 1.0, 1.0, c, 1.0).unwrap_err();
+            assert_eq!(e, IsmcError::InvalidSurfaceGain(c));
+        }
+        assert_eq!(
+            IsmcError::InvalidSurfaceGain(0.0).to_string(),
+            "surface gain `surface_gain` (c, Eq. 22) must be positive and finite, got 0; \
+             the paper uses 0.34"
+        );
+    }
+
+    #[test]
+    fn from_slice_needs_five_values() {
+        let e = IsmcGains::from_slice(&[1.0; 4]).unwrap_err();
+        assert_eq!(
+            e,
+            IsmcError::WrongGainCount {
+                expected: 5,
+                got: 4
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            "expected 5 gains in the order k, ξ, μ, c, δ (reaching, switching, terminal, \
+             surface, integral), got 4"
+        );
+        assert!(IsmcGains::from_slice(&[1.0; 6]).is_err());
+    }
+
+    fn paper_law() -> FirstOrderIsmc {
+        FirstOrderIsmc::new(
+            IsmcGains::PAPER,
+            Switching::saturation(0.05).unwrap(),
+            OddPower::PAPER,
+        )
+    }
+
+    #[test]
+    fn surface_is_eq_22() {
+        let law = paper_law();
+        assert_relative_eq!(law.surface(-0.2, 3.0), 0.34 * -0.2 + 0.0013 * 3.0);
+    }
+
+    #[test]
+    fn control_matches_eq_23_by_hand() {
+        let law = paper_law();
+        let (lf, lg, e1) = (-0.5, 4.43, -0.1);
+        let s = law.surface(e1, 0.7);
+        let sw = (s / 0.05).clamp(-1.0, 1.0);
+        let pow = s.abs().powf(5.0 / 7.0).copysign(s);
+        let expected =
+            -(0.34 * lf + 0.0013 * e1 + 42.02 * s + 90.68 * sw + 0.89 * pow) / (0.34 * lg);
+        assert_relative_eq!(
+            law.control(lf, lg, e1, s).unwrap(),
+            expected,
+            max_relative = 1e-15
+        );
+        // At the first step from rest (x = 0, r = 0.2) the law pushes u upward.
+        let u0 = law
+            .control(0.0, 4.43, -0.2, law.surface(-0.2, 0.0))
+            .unwrap();
+        assert!(u0 > 0.0);
+    }
+
+    #[test]
+    fn control_refuses_a_singular_input_gain() {
+        let law = paper_law();
+        for lg in [0.0, -0.0, f64::NAN, f64::INFINITY] {
+            match law.control(0.0, lg, 0.1, 0.1) {
+                Err(IsmcError::SingularInputGain(v)) => assert!(v.is_nan() || v == lg),
+                other => panic!("expected SingularInputGain, got {other:?}"),
+            }
+        }
+        assert_eq!(
+            IsmcError::SingularInputGain(0.0).to_string(),
+            "input gain L_g L_f^(n-1) h = 0 is zero or not finite: the control law cannot be \
+             solved for u at this state (the plant is not of the declared relative degree here)"
+        );
+        let mut gains = IsmcGains::PAPER;
+        gains.surface_gain = 0.0;
+        let bad = FirstOrderIsmc::new(gains, Switching::Sign, OddPower::PAPER);
+        assert_eq!(
+            bad.control(0.0, 4.43, 0.1, 0.1),
+            Err(IsmcError::InvalidSurfaceGain(0.0))
+        );
+    }
+}
