@@ -1,5 +1,111 @@
-//! A stabilizing particle swarm optimizer (paper Section 4, Algorithm 1, Eqs. 11–15).
+//! A stabilizing particle swarm optimizer (paper Section 4, Algorithm 1, Eqs. 11–15): generic
+//! over the cost it minimizes, parallel with rayon, and bit-reproducible for any number of
+//! threads.
 //!
-//! Skeleton: being built (issue 4). Nothing here works yet.
+//! The crate knows nothing about plants or controllers. The user supplies a [`Fitness`] (a
+//! position `&[f64]` in, a cost out, fallible); [`Pso`] owns the loop; an [`Observer`] watches it.
+//!
+//! # Brief overview
+//!
+//! - [`Config`] / [`ConfigBuilder`]: bounds, swarm size `m`, `G_max`, `C1`, `C2`, the
+//!   [`Inertia`] schedule (Eq. 13 by default, constant, or an [`InertiaSchedule`]), velocity
+//!   bounds, [`Boundary`] handling, seed, batch size, stopping rules ([`Stall`], target).
+//!   [`ConfigBuilder::build`] validates everything, including the stability condition of
+//!   Eq. (15), and returns a typed [`PsoError`]. [`Config::paper`] gives SPEC §5's setting.
+//! - [`Fitness`], [`Evaluation`], [`Batch`]: the problem. Closures `Fn(&[f64]) -> f64` are
+//!   fitness functions.
+//! - [`Pso`]: the solver, returning a [`PsoResult`] with its [`StopReason`].
+//! - [`Observer`], [`Generation`], [`Recorder`], [`GenerationRecord`]: the history (Figure 8).
+//!
+//! The sibling crate `scenarios` wraps its closed-loop simulation (`ismc`, `ipmc-plant`) as a
+//! batched, monotone [`Fitness`].
+//!
+//! # Algorithm
+//!
+//! Generation 0 draws every position uniformly in its bounds and every velocity uniformly in
+//! `[−v_max, v_max]`, evaluates all particles, and sets `p_i^0 = x_i^0` and the global best
+//! `p_g^0`. Then, for `G = 1 ..= G_max`, synchronously:
+//!
+//! 1. `w^G` from the schedule, by default Eq. (13): `w^G = w_max − (w_max − w_min)·G/G_max`;
+//! 2. per particle and dimension, Eq. (11):
+//!    `v ← w^G·v + C1·r1·(p_i − x) + C2·r2·(p_g − x)` with `r1, r2 ~ U[0, 1)` drawn per
+//!    dimension (`χ = C·r`), then `|v| <= v_max`;
+//! 3. Eq. (12): `x ← x + v`, then the position bounds ([`Boundary`]);
+//! 4. all particles are evaluated, in parallel, in fixed batches of
+//!    [`ConfigBuilder::batch_size`] consecutive particles;
+//! 5. a personal best is replaced only by a *strictly* lower cost (Algorithm 1, step 6);
+//! 6. the global best is the lowest personal best, lowest particle index on ties (step 8).
+//!
+//! The global best used in step 2 is the previous generation's: every particle sees the same
+//! `p_g` (SPEC §5). A run stops at `G_max`, at the target fitness, or by the stall rule, and
+//! [`PsoResult::stop_reason`] says which.
+//!
+//! [`ConfigBuilder::build`] checks Eq. (15), `0 <= χ1 + χ2 <= 2(1 + w^G)`, at its worst case
+//! `r1 = r2 = 1`, `w = w_min`: `C1 + C2 <= 2(1 + w_min)`, with a relative tolerance of 1e-12.
+//! The paper's `1.4 + 1.4 = 2(1 + 0.4)` lies on the boundary and passes.
+//!
+//! # Reproducibility
+//!
+//! Particle `i` owns a random stream: [`rand_chacha::ChaCha8Rng`] seeded with
+//! `ChaCha8Rng::seed_from_u64(seed)` and switched to stream `i` with `set_stream(i)`. From it
+//! the particle draws, in order: its `l` initial positions `lower + (upper − lower)·u`, its `l`
+//! initial velocities `v_max·(2u − 1)`, then per generation and per dimension `r1` and `r2`
+//! (each `u` is `rng.random::<f64>()`, uniform in `[0, 1)`). No stream is shared, batches are
+//! fixed, and the bests are updated serially in particle order, so a run is bit-identical on
+//! any number of threads and any rayon pool. A seeded regression test pins exact values.
+//!
+//! # Fitness hygiene
+//!
+//! A NaN cost or an `Err` ranks as `+∞`: it never becomes a best and never enters a comparison.
+//! Such evaluations are counted per generation ([`Generation::failed`]) and in total
+//! ([`PsoResult::failed_evaluations`]).
+//!
+//! # Exact early abandon
+//!
+//! A fitness that is a sum of non-negative terms (an integral square error, say) can declare
+//! [`Fitness::monotone`]. With [`ConfigBuilder::early_abandon`] on (the default), from
+//! generation 1 on it receives each particle's personal-best cost as a cutoff and may stop as
+//! soon as its partial cost reaches it, returning [`Evaluation::Abandoned`]. Such a particle
+//! could not have replaced its personal best (that needs a strictly lower cost), and the global
+//! best is the lowest personal best, so positions, velocities and bests are bit-identical to
+//! the run without abandon; only work is saved. Generation 0 has no personal best: its cutoff is
+//! `+∞`. In the history, abandoned particles enter [`Generation::mean_fitness`] and
+//! [`Generation::fitness_spread`] with their lower bound, so those statistics are then lower
+//! bounds too; [`Generation::abandoned`] counts them.
+//!
+//! # Example
+//!
+//! Minimize a 2-D sphere with a closure:
+//!
+//! ```
+//! use pso::{Config, Pso, Recorder, StopReason};
+//!
+//! let config = Config::builder([(-5.0, 5.0), (-5.0, 5.0)])
+//!     .swarm_size(20)
+//!     .max_generations(100)
+//!     .seed(7)
+//!     .build()?;
+//! let sphere = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>();
+//! let mut history = Recorder::new();
+//! let result = Pso::new(config).run(&sphere, &mut history)?;
+//!
+//! assert!(result.best_fitness < 1e-6);
+//! assert_eq!(result.stop_reason, StopReason::MaxGenerations);
+//! assert_eq!(result.evaluations, 20 + 100 * 20);
+//! assert_eq!(history.records().len(), 101);
+//! Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 #![deny(missing_docs)]
+
+mod config;
+mod error;
+mod fitness;
+mod observer;
+mod solver;
+
+pub use crate::config::{Boundary, Config, ConfigBuilder, Inertia, InertiaSchedule, Stall};
+pub use crate::error::PsoError;
+pub use crate::fitness::{Batch, Evaluation, Fitness};
+pub use crate::observer::{Generation, GenerationRecord, Observer, Recorder};
+pub use crate::solver::{Pso, PsoResult, StopReason};

@@ -1,0 +1,488 @@
+//! Validated optimizer configuration (Algorithm 1's "Require" line, Eqs. 13 and 15).
+
+use std::fmt::Debug;
+use std::sync::Arc;
+
+use crate::PsoError;
+
+/// Relative tolerance of the Eq. (15) check, so that the paper's `1.4 + 1.4 <= 2 (1 + 0.4)` holds
+/// in floating point.
+const STABILITY_TOLERANCE: f64 = 1e-12;
+
+/// A user-defined inertia schedule `w^G`.
+///
+/// The schedule declares the range its weights stay in; `range().0` is the `w_min` of the
+/// Eq. (15) check. The solver checks every weight it returns against that range and stops with
+/// [`PsoError::ScheduleOutOfRange`] if it leaves it.
+pub trait InertiaSchedule: Debug + Send + Sync {
+    /// The weight `w^G` at generation `generation` (1 ..= `max_generations`; 0 is reported too).
+    fn weight(&self, generation: usize, max_generations: usize) -> f64;
+    /// The range `[w_min, w_max]` of the weights this schedule returns.
+    fn range(&self) -> (f64, f64);
+}
+
+/// The inertia weight schedule `w^G` of Eq. (11).
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub enum Inertia {
+    /// Linear time-varying weight of Eq. (13): `w^G = w_max − (w_max − w_min)·G/G_max`.
+    /// The default, with the paper's `W = [0.4, 0.9]`.
+    Linear {
+        /// `w_max`, the weight at `G = 0`.
+        max: f64,
+        /// `w_min`, the weight at `G = G_max`.
+        min: f64,
+    },
+    /// A constant weight `w`.
+    Constant(f64),
+    /// A user schedule.
+    Custom(Arc<dyn InertiaSchedule>),
+}
+
+impl Inertia {
+    /// The paper's schedule: Eq. (13) over `W = [0.4, 0.9]`.
+    pub const PAPER: Inertia = Inertia::Linear { max: 0.9, min: 0.4 };
+
+    /// The weight at generation `generation` of `max_generations`.
+    #[must_use]
+    pub fn weight(&self, generation: usize, max_generations: usize) -> f64 {
+        match self {
+            Inertia::Linear { max, min } => {
+                // Eq. (13).
+                max - (max - min) / max_generations as f64 * generation as f64
+            }
+            Inertia::Constant(w) => *w,
+            Inertia::Custom(schedule) => schedule.weight(generation, max_generations),
+        }
+    }
+
+    /// The range `[w_min, w_max]` of the weights.
+    #[must_use]
+    pub fn range(&self) -> (f64, f64) {
+        match self {
+            Inertia::Linear { max, min } => (*min, *max),
+            Inertia::Constant(w) => (*w, *w),
+            Inertia::Custom(schedule) => schedule.range(),
+        }
+    }
+}
+
+/// What happens to a particle that leaves the position bounds (Algorithm 1, step 5: "within the
+/// related bounds").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum Boundary {
+    /// The position component is clamped to the violated bound and the velocity component is set
+    /// to zero, so the particle does not keep pushing against the wall. The default.
+    #[default]
+    Clamp,
+    /// The position component is mirrored at the violated bound (`x ← 2·lower − x`) and the
+    /// velocity component changes sign. If the mirrored position overshoots the opposite bound
+    /// (possible only when `v_max` exceeds the range), it is clamped there.
+    Reflect,
+}
+
+/// Stop when the best fitness has not improved by a relative `tolerance` for `generations`
+/// consecutive generations.
+///
+/// An improvement counts when `best < reference − tolerance·|reference|`, where `reference` is
+/// the best fitness at the last improvement that counted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stall {
+    /// Consecutive generations without improvement that stop the run.
+    pub generations: usize,
+    /// Relative improvement that counts.
+    pub tolerance: f64,
+}
+
+/// A validated configuration. Build it with [`Config::builder`] or [`Config::paper`].
+#[derive(Debug, Clone)]
+pub struct Config {
+    pub(crate) lower: Vec<f64>,
+    pub(crate) upper: Vec<f64>,
+    pub(crate) velocity_max: Vec<f64>,
+    pub(crate) swarm_size: usize,
+    pub(crate) max_generations: usize,
+    pub(crate) individual_acceleration: f64,
+    pub(crate) social_acceleration: f64,
+    pub(crate) inertia: Inertia,
+    pub(crate) boundary: Boundary,
+    pub(crate) seed: u64,
+    pub(crate) batch_size: usize,
+    pub(crate) early_abandon: bool,
+    pub(crate) target_fitness: Option<f64>,
+    pub(crate) stall: Option<Stall>,
+}
+
+impl Config {
+    /// A builder with the paper's settings (SPEC §5): `m = 20`, `G_max = 200`, `C1 = C2 = 1.4`,
+    /// Eq. (13) over `W = [0.4, 0.9]`, `|v| <= 10 %` of each range, clamp at the bounds, seed 0,
+    /// batch size 4, early abandon on, no target, no stall rule.
+    ///
+    /// `bounds` gives `(lower, upper)` per dimension.
+    pub fn builder(bounds: impl IntoIterator<Item = (f64, f64)>) -> ConfigBuilder {
+        ConfigBuilder {
+            bounds: bounds.into_iter().collect(),
+            velocity: VelocitySpec::Fraction(0.1),
+            swarm_size: 20,
+            max_generations: 200,
+            individual_acceleration: 1.4,
+            social_acceleration: 1.4,
+            inertia: Inertia::PAPER,
+            boundary: Boundary::Clamp,
+            seed: 0,
+            batch_size: 4,
+            early_abandon: true,
+            target_fitness: None,
+            stall: None,
+        }
+    }
+
+    /// The paper's configuration (SPEC §5) over `bounds`; see [`Config::builder`].
+    ///
+    /// # Errors
+    /// If a bound is invalid.
+    pub fn paper(bounds: impl IntoIterator<Item = (f64, f64)>) -> Result<Config, PsoError> {
+        Config::builder(bounds).build()
+    }
+
+    /// Number of dimensions `l`.
+    #[must_use]
+    pub fn dimension(&self) -> usize {
+        self.lower.len()
+    }
+    /// Lower position bounds `x_min`, one per dimension.
+    #[must_use]
+    pub fn lower(&self) -> &[f64] {
+        &self.lower
+    }
+    /// Upper position bounds `x_max`, one per dimension.
+    #[must_use]
+    pub fn upper(&self) -> &[f64] {
+        &self.upper
+    }
+    /// Velocity bounds `v_max` (|v| <= v_max), one per dimension.
+    #[must_use]
+    pub fn velocity_max(&self) -> &[f64] {
+        &self.velocity_max
+    }
+    /// Swarm size `m`.
+    #[must_use]
+    pub fn swarm_size(&self) -> usize {
+        self.swarm_size
+    }
+    /// Maximum number of generations `G_max`.
+    #[must_use]
+    pub fn max_generations(&self) -> usize {
+        self.max_generations
+    }
+    /// Individual acceleration coefficient `C1`.
+    #[must_use]
+    pub fn individual_acceleration(&self) -> f64 {
+        self.individual_acceleration
+    }
+    /// Social acceleration coefficient `C2`.
+    #[must_use]
+    pub fn social_acceleration(&self) -> f64 {
+        self.social_acceleration
+    }
+    /// The inertia schedule.
+    #[must_use]
+    pub fn inertia(&self) -> &Inertia {
+        &self.inertia
+    }
+    /// The boundary handling.
+    #[must_use]
+    pub fn boundary(&self) -> Boundary {
+        self.boundary
+    }
+    /// The seed of the random streams.
+    #[must_use]
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+    /// Particles per evaluation batch.
+    #[must_use]
+    pub fn batch_size(&self) -> usize {
+        self.batch_size
+    }
+    /// Whether monotone fitness functions receive the personal best as a cutoff.
+    #[must_use]
+    pub fn early_abandon(&self) -> bool {
+        self.early_abandon
+    }
+    /// The target fitness, if any.
+    #[must_use]
+    pub fn target_fitness(&self) -> Option<f64> {
+        self.target_fitness
+    }
+    /// The stall rule, if any.
+    #[must_use]
+    pub fn stall(&self) -> Option<Stall> {
+        self.stall
+    }
+    /// The margin `2(1 + w_min) − (C1 + C2)` of the Eq. (15) worst case; `>= 0` when stable.
+    #[must_use]
+    pub fn stability_margin(&self) -> f64 {
+        stability_margin(
+            self.individual_acceleration,
+            self.social_acceleration,
+            self.inertia.range().0,
+        )
+    }
+}
+
+fn stability_margin(c1: f64, c2: f64, w_min: f64) -> f64 {
+    2.0 * (1.0 + w_min) - (c1 + c2)
+}
+
+#[derive(Debug, Clone)]
+enum VelocitySpec {
+    Fraction(f64),
+    Bounds(Vec<f64>),
+}
+
+/// Builder of a [`Config`]; every setter is checked by [`ConfigBuilder::build`].
+#[derive(Debug, Clone)]
+#[must_use]
+pub struct ConfigBuilder {
+    bounds: Vec<(f64, f64)>,
+    velocity: VelocitySpec,
+    swarm_size: usize,
+    max_generations: usize,
+    individual_acceleration: f64,
+    social_acceleration: f64,
+    inertia: Inertia,
+    boundary: Boundary,
+    seed: u64,
+    batch_size: usize,
+    early_abandon: bool,
+    target_fitness: Option<f64>,
+    stall: Option<Stall>,
+}
+
+impl ConfigBuilder {
+    /// Swarm size `m` (default 20).
+    pub fn swarm_size(mut self, swarm_size: usize) -> Self {
+        self.swarm_size = swarm_size;
+        self
+    }
+    /// Maximum number of generations `G_max` (default 200).
+    pub fn max_generations(mut self, max_generations: usize) -> Self {
+        self.max_generations = max_generations;
+        self
+    }
+    /// Individual acceleration coefficient `C1` of Eq. (11), `χ1 = C1·r1` (default 1.4).
+    pub fn individual_acceleration(mut self, c1: f64) -> Self {
+        self.individual_acceleration = c1;
+        self
+    }
+    /// Social acceleration coefficient `C2` of Eq. (11), `χ2 = C2·r2` (default 1.4).
+    pub fn social_acceleration(mut self, c2: f64) -> Self {
+        self.social_acceleration = c2;
+        self
+    }
+    /// The inertia schedule (default [`Inertia::PAPER`]).
+    pub fn inertia(mut self, inertia: Inertia) -> Self {
+        self.inertia = inertia;
+        self
+    }
+    /// Velocity bounds as a fraction of each dimension's range (default 0.1).
+    pub fn velocity_fraction(mut self, fraction: f64) -> Self {
+        self.velocity = VelocitySpec::Fraction(fraction);
+        self
+    }
+    /// Explicit velocity bounds `v_max`, one per dimension (|v| <= v_max).
+    pub fn velocity_max(mut self, velocity_max: impl IntoIterator<Item = f64>) -> Self {
+        self.velocity = VelocitySpec::Bounds(velocity_max.into_iter().collect());
+        self
+    }
+    /// Boundary handling (default [`Boundary::Clamp`]).
+    pub fn boundary(mut self, boundary: Boundary) -> Self {
+        self.boundary = boundary;
+        self
+    }
+    /// Seed of the per-particle random streams (default 0).
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+    /// Particles per evaluation batch (default 4). The swarm is split into consecutive batches of
+    /// this size (the last may be shorter); the batches do not depend on the thread count.
+    pub fn batch_size(mut self, batch_size: usize) -> Self {
+        self.batch_size = batch_size;
+        self
+    }
+    /// Pass the personal best as a cutoff to monotone fitness functions (default `true`).
+    /// It changes no position or best, only the work done and the swarm statistics.
+    pub fn early_abandon(mut self, early_abandon: bool) -> Self {
+        self.early_abandon = early_abandon;
+        self
+    }
+    /// Stop as soon as the best fitness is `<= target`.
+    pub fn target_fitness(mut self, target: f64) -> Self {
+        self.target_fitness = Some(target);
+        self
+    }
+    /// Stop after `generations` consecutive generations without a relative improvement of
+    /// `tolerance` (see [`Stall`]).
+    pub fn stall(mut self, generations: usize, tolerance: f64) -> Self {
+        self.stall = Some(Stall {
+            generations,
+            tolerance,
+        });
+        self
+    }
+
+    /// Checks everything and returns the configuration.
+    ///
+    /// # Errors
+    /// One [`PsoError`] per kind of problem: bounds empty, non-finite or inverted; zero swarm,
+    /// generations or batch size; inertia outside `(0, 1]` or inverted; coefficients negative or
+    /// not finite; velocity bounds not positive; the stability condition of Eq. (15) at its worst
+    /// case (`r1 = r2 = 1`, `w = w_min`): `C1 + C2 <= 2(1 + w_min)`, with a relative tolerance
+    /// of 1e-12; a NaN target; an invalid stall rule.
+    pub fn build(self) -> Result<Config, PsoError> {
+        if self.bounds.is_empty() {
+            return Err(PsoError::EmptyBounds);
+        }
+        for (dimension, &(lower, upper)) in self.bounds.iter().enumerate() {
+            if !lower.is_finite() || !upper.is_finite() {
+                return Err(PsoError::NonFiniteBound {
+                    dimension,
+                    lower,
+                    upper,
+                });
+            }
+            if lower >= upper {
+                return Err(PsoError::InvertedBound {
+                    dimension,
+                    lower,
+                    upper,
+                });
+            }
+        }
+        if self.swarm_size == 0 {
+            return Err(PsoError::ZeroSwarm);
+        }
+        if self.max_generations == 0 {
+            return Err(PsoError::ZeroGenerations);
+        }
+        if self.batch_size == 0 {
+            return Err(PsoError::ZeroBatchSize);
+        }
+        let (w_min, w_max) = self.inertia.range();
+        let names = match self.inertia {
+            Inertia::Constant(_) => ("w", "w"),
+            _ => ("w_min", "w_max"),
+        };
+        for (name, value) in [(names.0, w_min), (names.1, w_max)] {
+            if !(value > 0.0 && value <= 1.0) {
+                return Err(PsoError::InertiaOutOfRange { name, value });
+            }
+        }
+        if w_min > w_max {
+            return Err(PsoError::InertiaInverted {
+                min: w_min,
+                max: w_max,
+            });
+        }
+        let (c1, c2) = (self.individual_acceleration, self.social_acceleration);
+        for (name, value) in [("C1", c1), ("C2", c2)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(PsoError::InvalidCoefficient { name, value });
+            }
+        }
+        // Eq. (15) at its worst case r1 = r2 = 1, w = w_min.
+        let limit = 2.0 * (1.0 + w_min);
+        let margin = stability_margin(c1, c2, w_min);
+        if margin < -STABILITY_TOLERANCE * limit {
+            return Err(PsoError::Unstable {
+                sum: c1 + c2,
+                limit,
+                excess: -margin,
+            });
+        }
+        let (lower, upper): (Vec<f64>, Vec<f64>) = self.bounds.iter().copied().unzip();
+        let velocity_max: Vec<f64> = match self.velocity {
+            VelocitySpec::Fraction(fraction) => {
+                if !(fraction.is_finite() && fraction > 0.0) {
+                    return Err(PsoError::InvalidVelocityFraction { value: fraction });
+                }
+                lower
+                    .iter()
+                    .zip(&upper)
+                    .map(|(lo, hi)| fraction * (hi - lo))
+                    .collect()
+            }
+            VelocitySpec::Bounds(bounds) => {
+                if bounds.len() != lower.len() {
+                    return Err(PsoError::VelocityBoundsLength {
+                        expected: lower.len(),
+                        found: bounds.len(),
+                    });
+                }
+                bounds
+            }
+        };
+        for (dimension, &value) in velocity_max.iter().enumerate() {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(PsoError::InvalidVelocityBound { dimension, value });
+            }
+        }
+        if self.target_fitness.is_some_and(f64::is_nan) {
+            return Err(PsoError::InvalidTarget);
+        }
+        if let Some(stall) = self.stall
+            && (stall.generations == 0 || !(stall.tolerance.is_finite() && stall.tolerance >= 0.0))
+        {
+            return Err(PsoError::InvalidStall {
+                generations: stall.generations,
+                tolerance: stall.tolerance,
+            });
+        }
+        Ok(Config {
+            lower,
+            upper,
+            velocity_max,
+            swarm_size: self.swarm_size,
+            max_generations: self.max_generations,
+            individual_acceleration: c1,
+            social_acceleration: c2,
+            inertia: self.inertia,
+            boundary: self.boundary,
+            seed: self.seed,
+            batch_size: self.batch_size,
+            early_abandon: self.early_abandon,
+            target_fitness: self.target_fitness,
+            stall: self.stall,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn linear_schedule_follows_eq_13() {
+        let w = Inertia::PAPER;
+        assert_eq!(w.weight(0, 200), 0.9);
+        assert!((w.weight(100, 200) - 0.65).abs() < 1e-15);
+        assert!((w.weight(200, 200) - 0.4).abs() < 1e-15);
+    }
+
+    #[test]
+    fn paper_defaults_match_spec() {
+        let config = Config::paper([(1.0, 60.0), (0.001, 0.01)]).unwrap();
+        assert_eq!(config.swarm_size(), 20);
+        assert_eq!(config.max_generations(), 200);
+        assert_eq!(config.individual_acceleration(), 1.4);
+        assert_eq!(config.social_acceleration(), 1.4);
+        assert_eq!(config.inertia().range(), (0.4, 0.9));
+        assert!((config.velocity_max()[0] - 5.9).abs() < 1e-12);
+        assert!((config.velocity_max()[1] - 0.0009).abs() < 1e-15);
+        assert_eq!(config.boundary(), Boundary::Clamp);
+        assert_eq!(config.batch_size(), 4);
+    }
+}

@@ -1,0 +1,140 @@
+//! The crate's single error type.
+
+/// Everything that can go wrong when configuring or running the optimizer.
+///
+/// Every variant carries the offending value and its message says how to fix it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PsoError {
+    /// No search dimension was given.
+    #[error("the search space has no dimension: give at least one (lower, upper) bound")]
+    EmptyBounds,
+    /// A position bound is NaN or infinite.
+    #[error(
+        "bound of dimension {dimension} is not finite ([{lower}, {upper}]): give finite lower and upper values"
+    )]
+    NonFiniteBound {
+        /// Index of the dimension.
+        dimension: usize,
+        /// The lower bound given.
+        lower: f64,
+        /// The upper bound given.
+        upper: f64,
+    },
+    /// A position bound has `lower >= upper`.
+    #[error(
+        "bound of dimension {dimension} is inverted or empty ([{lower}, {upper}]): \
+         lower must be below upper; swap them, or remove the dimension if the value is fixed"
+    )]
+    InvertedBound {
+        /// Index of the dimension.
+        dimension: usize,
+        /// The lower bound given.
+        lower: f64,
+        /// The upper bound given.
+        upper: f64,
+    },
+    /// The swarm size `m` is zero.
+    #[error("the swarm size m is 0: use at least 1 particle (the paper uses 20)")]
+    ZeroSwarm,
+    /// The maximum number of generations `G_max` is zero.
+    #[error("the maximum number of generations G_max is 0: use at least 1 (the paper uses 200)")]
+    ZeroGenerations,
+    /// The batch size is zero.
+    #[error("the evaluation batch size is 0: use at least 1 (default 4)")]
+    ZeroBatchSize,
+    /// An inertia weight lies outside `(0, 1]`.
+    #[error("inertia weight {name} = {value} is outside (0, 1]: choose a value in (0, 1]")]
+    InertiaOutOfRange {
+        /// Which weight (`w_min`, `w_max` or `w`).
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// The inertia bounds are inverted, `w_min > w_max`.
+    #[error("inertia bounds are inverted: w_min = {min} > w_max = {max}; swap them")]
+    InertiaInverted {
+        /// The `w_min` given.
+        min: f64,
+        /// The `w_max` given.
+        max: f64,
+    },
+    /// A user inertia schedule returned a weight outside the range it declared.
+    #[error(
+        "the inertia schedule returned w = {value} at generation {generation}, outside its declared \
+         range [{min}, {max}]: fix the schedule's weight() or range()"
+    )]
+    ScheduleOutOfRange {
+        /// The generation `G`.
+        generation: usize,
+        /// The weight returned.
+        value: f64,
+        /// The declared `w_min`.
+        min: f64,
+        /// The declared `w_max`.
+        max: f64,
+    },
+    /// An acceleration coefficient is negative or not finite.
+    #[error(
+        "acceleration coefficient {name} = {value} is negative or not finite: use a finite value >= 0"
+    )]
+    InvalidCoefficient {
+        /// Which coefficient (`C1` or `C2`).
+        name: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// The stability condition of Eq. (15) fails at its worst case `r1 = r2 = 1`, `w = w_min`.
+    #[error(
+        "unstable PSO (Eq. 15 at r1 = r2 = 1, w = w_min): C1 + C2 = {sum} exceeds 2(1 + w_min) = {limit} \
+         by {excess}; lower C1 or C2, or raise w_min"
+    )]
+    Unstable {
+        /// `C1 + C2`.
+        sum: f64,
+        /// `2 (1 + w_min)`.
+        limit: f64,
+        /// `sum - limit`, the (positive) amount to remove.
+        excess: f64,
+    },
+    /// A velocity bound is not positive and finite.
+    #[error(
+        "velocity bound of dimension {dimension} is {value}: use a finite value > 0 (default: 10 % of the range)"
+    )]
+    InvalidVelocityBound {
+        /// Index of the dimension.
+        dimension: usize,
+        /// The value given (or derived from the fraction).
+        value: f64,
+    },
+    /// The velocity fraction is not positive and finite.
+    #[error(
+        "velocity fraction {value} is not a finite value > 0: use e.g. 0.1 (10 % of each range)"
+    )]
+    InvalidVelocityFraction {
+        /// The value given.
+        value: f64,
+    },
+    /// The number of velocity bounds differs from the number of dimensions.
+    #[error("{found} velocity bounds given for {expected} dimensions: give one per dimension")]
+    VelocityBoundsLength {
+        /// The number of dimensions.
+        expected: usize,
+        /// The number of velocity bounds given.
+        found: usize,
+    },
+    /// The target fitness is NaN.
+    #[error("the target fitness is NaN: give a number (or no target)")]
+    InvalidTarget,
+    /// The stall rule has zero generations or a tolerance that is negative or not finite.
+    #[error(
+        "stall rule ({generations} generations, tolerance {tolerance}) is invalid: \
+         use at least 1 generation and a finite tolerance >= 0"
+    )]
+    InvalidStall {
+        /// Generations without improvement given.
+        generations: usize,
+        /// Relative tolerance given.
+        tolerance: f64,
+    },
+}

@@ -1,0 +1,164 @@
+//! The problem side: the fitness function `Fit(x)` of Algorithm 1.
+
+use std::convert::Infallible;
+
+/// The outcome of one fitness evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Evaluation {
+    /// The full cost `Fit(x)`.
+    Complete(f64),
+    /// A monotone fitness stopped early because its partial cost reached the cutoff.
+    /// `lower_bound` is that partial cost: the full cost is at least this much.
+    Abandoned {
+        /// The partial cost when the evaluation stopped (`>= cutoff`).
+        lower_bound: f64,
+    },
+}
+
+impl Evaluation {
+    /// The full cost, or the lower bound of an abandoned evaluation.
+    #[must_use]
+    pub fn value(self) -> f64 {
+        match self {
+            Evaluation::Complete(cost) => cost,
+            Evaluation::Abandoned { lower_bound } => lower_bound,
+        }
+    }
+}
+
+/// A fixed batch of particles to evaluate together: their positions and cutoffs.
+///
+/// Batches are consecutive particles, [`crate::ConfigBuilder::batch_size`] at a time (the last
+/// may be shorter), whatever the number of threads.
+#[derive(Debug, Clone, Copy)]
+pub struct Batch<'a> {
+    positions: &'a [f64],
+    dimension: usize,
+    cutoffs: Option<&'a [f64]>,
+}
+
+impl<'a> Batch<'a> {
+    /// A batch of `positions.len() / dimension` particles stored one after another. Without
+    /// `cutoffs`, every cutoff is `+∞`.
+    #[must_use]
+    pub fn new(positions: &'a [f64], dimension: usize, cutoffs: Option<&'a [f64]>) -> Self {
+        Batch {
+            positions,
+            dimension: dimension.max(1),
+            cutoffs,
+        }
+    }
+    /// Number of particles in the batch.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.positions.len() / self.dimension
+    }
+    /// Whether the batch is empty.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// The positions, one slice of length `l` per particle.
+    pub fn positions(&self) -> impl ExactSizeIterator<Item = &'a [f64]> + 'a {
+        self.positions.chunks_exact(self.dimension)
+    }
+    /// The cutoff of each particle: its personal-best cost when early abandon is on and the
+    /// fitness is [`Fitness::monotone`], else `+∞` (always `+∞` in generation 0).
+    pub fn cutoffs(&self) -> impl ExactSizeIterator<Item = f64> + 'a {
+        let n = self.len();
+        let cutoffs = self.cutoffs;
+        (0..n).map(move |j| {
+            cutoffs
+                .and_then(|c| c.get(j).copied())
+                .unwrap_or(f64::INFINITY)
+        })
+    }
+}
+
+/// The cost `Fit(x)` minimized by the swarm. The user supplies it; [`crate::Pso`] owns the loop.
+///
+/// Only [`Fitness::cost`] is required. Override [`Fitness::cost_with_cutoff`] and
+/// [`Fitness::monotone`] for exact early abandon, and [`Fitness::cost_batch`] to advance several
+/// particles together (e.g. several simulations in lockstep).
+///
+/// A NaN cost or an `Err` ranks as `+∞` and is counted, never compared.
+///
+/// Closures `Fn(&[f64]) -> f64 + Send + Sync` implement this trait.
+pub trait Fitness: Send + Sync {
+    /// The error of a failed evaluation.
+    type Error: std::error::Error + Send + 'static;
+
+    /// The cost of one position (`position.len()` = the configuration's dimension).
+    ///
+    /// # Errors
+    /// When the cost cannot be computed; the particle then ranks as `+∞`.
+    fn cost(&self, position: &[f64]) -> Result<f64, Self::Error>;
+
+    /// Whether the cost is a sum of non-negative terms, so a partial sum is a lower bound of the
+    /// full cost. Only then does the solver pass finite cutoffs. Default `false`.
+    fn monotone(&self) -> bool {
+        false
+    }
+
+    /// The cost of one position, allowed to stop once its partial cost is `>= cutoff` and return
+    /// [`Evaluation::Abandoned`] with that partial cost. The cutoff is the particle's own
+    /// personal-best cost, which is replaced only by a strictly lower cost, so abandoning
+    /// changes nothing in the swarm's trajectory. Default: [`Fitness::cost`], never abandoning.
+    ///
+    /// # Errors
+    /// As [`Fitness::cost`].
+    fn cost_with_cutoff(&self, position: &[f64], cutoff: f64) -> Result<Evaluation, Self::Error> {
+        let _ = cutoff;
+        self.cost(position).map(Evaluation::Complete)
+    }
+
+    /// Evaluates a batch; `results[j]` receives particle `j` of the batch
+    /// (`results.len() == batch.len()`). Default: [`Fitness::cost_with_cutoff`] particle by
+    /// particle.
+    fn cost_batch(&self, batch: Batch<'_>, results: &mut [Result<Evaluation, Self::Error>]) {
+        for ((position, cutoff), result) in batch.positions().zip(batch.cutoffs()).zip(results) {
+            *result = self.cost_with_cutoff(position, cutoff);
+        }
+    }
+}
+
+impl<F> Fitness for F
+where
+    F: Fn(&[f64]) -> f64 + Send + Sync,
+{
+    type Error = Infallible;
+
+    fn cost(&self, position: &[f64]) -> Result<f64, Infallible> {
+        Ok(self(position))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn batch_splits_positions_and_defaults_cutoffs_to_infinity() {
+        let positions = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
+        let batch = Batch::new(&positions, 2, None);
+        assert_eq!(batch.len(), 3);
+        let rows: Vec<&[f64]> = batch.positions().collect();
+        assert_eq!(rows, vec![&[1.0, 2.0][..], &[3.0, 4.0], &[5.0, 6.0]]);
+        assert!(batch.cutoffs().all(|c| c == f64::INFINITY));
+        let cutoffs = [0.5, 1.5, 2.5];
+        let batch = Batch::new(&positions, 2, Some(&cutoffs));
+        assert_eq!(batch.cutoffs().collect::<Vec<_>>(), cutoffs);
+    }
+
+    #[test]
+    fn default_batch_evaluates_each_particle() {
+        let sum = |x: &[f64]| x.iter().sum::<f64>();
+        let positions = [1.0, 2.0, 3.0, 4.0];
+        let mut results = vec![Ok(Evaluation::Complete(f64::NAN)); 2];
+        sum.cost_batch(Batch::new(&positions, 2, None), &mut results);
+        assert_eq!(
+            results,
+            vec![Ok(Evaluation::Complete(3.0)), Ok(Evaluation::Complete(7.0))]
+        );
+    }
+}
