@@ -49,4 +49,52 @@ pub enum IsmcError {
          for u at this state (the plant is not of the declared relative degree here)"
     )]
     SingularInputGain(f64),
+    /// The number of sliding-surface coefficients c₁ … c_{n−1} does not match the relative degree.
+    #[error(
+        "a plant of relative degree {relative_degree} needs {expected} surface coefficients \
+         c_1..c_(n-1) (Eq. 2), got {got}"
+    )]
+    WrongSurfaceCoefficientCount {
+        /// The relative degree n.
+        relative_degree: usize,
+        /// n − 1.
+        expected: usize,
+        /// How many were given.
+        got: usize,
+    },
+    /// A sliding-surface coefficient is not finite.
+    #[error("surface coefficient c_{index} (Eq. 2) must be finite, got {value}")]
+    InvalidSurfaceCoefficient {
+        /// Its index i in c_i, counted from 1 as in the paper.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// The polynomial c₁ + c₂λ + … + c_{n−1}λ^{n−2} + λ^{n−1} of Eq. (2) has a root that is not
+    /// in the open left half-plane, so the error does not converge on the sliding surface.
+    #[error(
+        "surface coefficients {coefficients:?} are not Hurwitz: the polynomial \
+         c_1 + c_2 λ + ... + λ^(n-1) of Eq. (2) has the root {re} {im:+}i, whose real part is \
+         not negative; choose coefficients whose roots all lie in the open left half-plane, \
+         e.g. those of (λ + 1)^(n-1)"
+    )]
+    NotHurwitz {
+        /// The coefficients c₁ … c_{n−1} as given.
+        coefficients: Vec<f64>,
+        /// Real part of the root with the largest real part.
+        re: f64,
+        /// Imaginary part of that root.
+        im: f64,
+    },
+    /// The coefficients of Eq. (2) span too many orders of magnitude for double precision (or the
+    /// eigenvalue iteration that locates an unstable root did not converge).
+    #[error(
+        "cannot check the surface polynomial with coefficients {0:?}: they span too many orders \
+         of magnitude for double precision (or the root iteration did not converge); \
+         rescale time or use coefficients of moderate size"
+    )]
+    RootsNotComputable(Vec<f64>),
+    /// The sample period is not positive and finite.
+    #[error("time step must be positive and finite, got {0}")]
+    InvalidTimeStep(f64),
 }

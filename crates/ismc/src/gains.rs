@@ -105,7 +105,7 @@ pub(crate) fn check_gain(name: &'static str, value: f64) -> Result<(), IsmcError
 ///
 /// The controller is stateless: the caller owns the error integral I = ∫e₁ (SPEC §4 advances it by
 /// the rectangle rule after computing u). For a stateful controller of any relative degree see
-/// `Ismc` (being built).
+/// [`Ismc`](crate::Ismc).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FirstOrderIsmc {
     gains: IsmcGains,

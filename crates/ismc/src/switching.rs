@@ -2,6 +2,7 @@
 //! and the finite reaching-time bound of Eq. (9).
 
 use crate::IsmcError;
+use crate::gains::check_gain;
 
 /// The discontinuous (or smoothed) switching term of the control law.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -122,9 +123,177 @@ impl OddPower {
 /// The finite reaching-time bound of Eq. (9):
 /// `t_s < t₀ + q/(k(q−p)) · ln(k·s₀^{(q−p)/q}/μ + 1)`, with s₀ = |s(t₀)|.
 ///
-/// With the paper's gains (k = 42.02, μ = 0.89, p/q = 5/7) and s₀ = 0.068 it is 0.2608 s (SPEC §6).
-#[must_use]
-pub fn reaching_time_bound(t0: f64, s0: f64, k: f64, mu: f64, power: OddPower) -> f64 {
+/// It follows from Lemma 1 (Eqs. 3–4) with V = s²/2, ϱ = 2k, Γ = 2^{(p+q)/2q}·μ and
+/// θ = (p+q)/2q, i.e. from ṡ = −k·s − μ·s^{p/q} (Eq. 8 with the ξ term dropped); it is exact for
+/// that equation. With the paper's gains (k = 42.02, μ = 0.89, p/q = 5/7) and s₀ = 0.068 it is
+/// 0.2608 s (SPEC §6; the paper's 0.2603 corresponds to s₀ ≈ 0.0667).
+///
+/// k = 0 gives the limit t₀ + q·s₀^{(q−p)/q}/((q−p)·μ) (pure terminal reaching); μ = 0 gives +∞
+/// (exponential convergence only: no finite-time guarantee). Non-finite t₀ or s₀ propagate.
+///
+/// # Errors
+/// [`IsmcError::InvalidGain`] if k or μ is negative or not finite.
+pub fn reaching_time_bound(
+    t0: f64,
+    s0: f64,
+    reaching_gain: f64,
+    terminal_gain: f64,
+    power: OddPower,
+) -> Result<f64, IsmcError> {
+    check_gain("reaching_gain", reaching_gain)?;
+    check_gain("terminal_gain", terminal_gain)?;
+    Ok(time_bound(t0, s0, reaching_gain, terminal_gain, power))
+}
+
+/// Eq. (9) for validated k, μ ≥ 0.
+pub(crate) fn time_bound(t0: f64, s0: f64, k: f64, mu: f64, power: OddPower) -> f64 {
     let (p, q) = (f64::from(power.p), f64::from(power.q));
-    t0 + q / (k * (q - p)) * (k * s0.abs().powf((q - p) / q) / mu + 1.0).ln()
+    if s0 == 0.0 {
+        return t0;
+    }
+    let scaled = s0.abs().powf((q - p) / q) / mu;
+    if k == 0.0 {
+        t0 + q / (q - p) * scaled
+    } else {
+        t0 + q / (k * (q - p)) * (k * scaled).ln_1p()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use proptest::prelude::*;
+
+    #[test]
+    fn sign_and_widths() {
+        assert_eq!(Switching::Sign.apply(-3.0), -1.0);
+        assert_eq!(Switching::Sign.apply(0.0), 0.0);
+        assert_eq!(Switching::Sign.apply(1e-300), 1.0);
+        let sat = Switching::saturation(0.05).unwrap();
+        assert_eq!(
+            sat,
+            Switching::Saturation {
+                boundary_layer: 0.05
+            }
+        );
+        assert_relative_eq!(sat.apply(0.01), 0.2);
+        assert_relative_eq!(Switching::tanh(0.5).unwrap().apply(0.5), 1f64.tanh());
+        for w in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert!(matches!(
+                Switching::saturation(w),
+                Err(IsmcError::InvalidBoundaryLayer(v)) if v.is_nan() || v == w
+            ));
+            assert!(Switching::tanh(w).is_err());
+        }
+        assert_eq!(
+            IsmcError::InvalidBoundaryLayer(0.0).to_string(),
+            "boundary layer thickness must be positive and finite, got 0; the paper uses 0.05"
+        );
+    }
+
+    #[test]
+    fn exponent_validation() {
+        assert_eq!(OddPower::new(5, 7), Ok(OddPower::PAPER));
+        assert_eq!((OddPower::PAPER.p(), OddPower::PAPER.q()), (5, 7));
+        for (p, q) in [(0, 7), (7, 7), (9, 7), (4, 7), (5, 8)] {
+            assert_eq!(
+                OddPower::new(p, q),
+                Err(IsmcError::InvalidExponent { p, q })
+            );
+        }
+        assert_eq!(
+            IsmcError::InvalidExponent { p: 4, q: 7 }.to_string(),
+            "terminal exponent p/q = 4/7 is invalid: p and q must be odd positive integers \
+             with p < q (the paper uses 5/7)"
+        );
+        assert_relative_eq!(OddPower::PAPER.apply(-2.0), -(2f64.powf(5.0 / 7.0)));
+    }
+
+    #[test]
+    fn bound_matches_spec_section_6() {
+        let (k, mu) = (42.02, 0.89);
+        let bound = reaching_time_bound(0.0, 0.068, k, mu, OddPower::PAPER).unwrap();
+        assert_relative_eq!(bound, 0.2608, epsilon = 5e-5);
+        // The paper's 0.2603: SPEC §6 ties it to s₀ ≈ 0.0667 (which gives 0.26037); the exact
+        // preimage is s₀ = 0.06648.
+        let spec = reaching_time_bound(0.0, 0.0667, k, mu, OddPower::PAPER).unwrap();
+        assert_relative_eq!(spec, 0.2603, epsilon = 1e-4);
+        let paper = reaching_time_bound(0.0, 0.06648, k, mu, OddPower::PAPER).unwrap();
+        assert_relative_eq!(paper, 0.2603, epsilon = 5e-6);
+        // |s₀| is used, and t₀ shifts the bound.
+        assert_eq!(
+            reaching_time_bound(1.0, -0.068, k, mu, OddPower::PAPER).unwrap(),
+            1.0 + bound
+        );
+    }
+
+    #[test]
+    fn bound_edge_cases() {
+        let p = OddPower::PAPER;
+        assert_eq!(reaching_time_bound(2.0, 0.0, 1.0, 0.0, p), Ok(2.0));
+        assert_eq!(
+            reaching_time_bound(0.0, 0.5, 1.0, 0.0, p),
+            Ok(f64::INFINITY)
+        );
+        // k → 0 is continuous.
+        let limit = reaching_time_bound(0.0, 0.5, 0.0, 0.8, p).unwrap();
+        assert_relative_eq!(limit, 3.5 * 0.5f64.powf(2.0 / 7.0) / 0.8);
+        let small = reaching_time_bound(0.0, 0.5, 1e-9, 0.8, p).unwrap();
+        assert_relative_eq!(small, limit, max_relative = 1e-8);
+        assert_eq!(
+            reaching_time_bound(0.0, 0.5, -1.0, 0.8, p),
+            Err(IsmcError::InvalidGain {
+                name: "reaching_gain",
+                value: -1.0
+            })
+        );
+        assert_eq!(
+            reaching_time_bound(0.0, 0.5, 1.0, f64::INFINITY, p),
+            Err(IsmcError::InvalidGain {
+                name: "terminal_gain",
+                value: f64::INFINITY
+            })
+        );
+    }
+
+    /// Integrates ṡ = −k·s − μ·s^{p/q}, for which Eq. (9) is exact, and checks where s vanishes.
+    #[test]
+    fn bound_is_exact_for_its_own_ode() {
+        let (k, mu, s0) = (3.0, 0.7, 1.2);
+        let p = OddPower::PAPER;
+        let bound = reaching_time_bound(0.0, s0, k, mu, p).unwrap();
+        let dt = 1e-5;
+        let (mut s, mut t) = (s0, 0.0);
+        while s > 1e-12 {
+            s -= dt * (k * s + mu * p.apply(s));
+            t += dt;
+        }
+        assert_relative_eq!(t, bound, max_relative = 1e-3);
+    }
+
+    proptest! {
+        #[test]
+        fn odd_power_is_odd_and_monotone(a in -1e3f64..1e3, b in -1e3f64..1e3, pq in 0usize..4) {
+            let (p, q) = [(1, 3), (5, 7), (3, 5), (7, 9)][pq];
+            let pow = OddPower::new(p, q).unwrap();
+            prop_assert_eq!(pow.apply(-a), -pow.apply(a));
+            let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+            prop_assert!(pow.apply(lo) <= pow.apply(hi));
+        }
+
+        #[test]
+        fn saturation_is_bounded_and_linear_inside(s in -10f64..10.0, width in 1e-3f64..5.0) {
+            let sat = Switching::saturation(width).unwrap();
+            let v = sat.apply(s);
+            prop_assert!((-1.0..=1.0).contains(&v));
+            if s.abs() <= width {
+                prop_assert!((v - s / width).abs() <= 1e-15);
+            } else {
+                prop_assert_eq!(v, s.signum());
+            }
+            let t = Switching::tanh(width).unwrap().apply(s);
+            prop_assert!((-1.0..=1.0).contains(&t) && t * s >= 0.0);
+        }
+    }
 }

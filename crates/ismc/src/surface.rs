@@ -1,0 +1,452 @@
+//! The integral sliding surface of Eq. (2) and its Hurwitz check.
+
+use nalgebra::linalg::balancing::balance_parlett_reinsch;
+use nalgebra::{Complex, DMatrix, Schur};
+
+use crate::IsmcError;
+use crate::gains::check_gain;
+
+/// Iteration cap for the Schur decomposition (it converges in a few iterations per root).
+const MAX_SCHUR_ITERATIONS: usize = 1_000;
+
+/// The integral sliding surface of Eq. (2) for a plant of relative degree `N`:
+///
+/// s = c₁e₁ + c₂e₂ + … + c_{n−1}e_{n−1} + e_n + δ·∫e₁,
+///
+/// with e₁ = y − y_d and e_{i+1} = ė_i, i.e. e_i = y^{(i−1)} − y_d^{(i−1)}. (The paper prints the sum
+/// as Σ c_i e_{n−1}; the Hurwitz condition below fixes it as Σ c_i e_i.)
+///
+/// Construction checks that c₁ + c₂λ + … + c_{n−1}λ^{n−2} + λ^{n−1} is Hurwitz, so that on s = 0
+/// (with δ = 0) the error obeys a stable linear ODE. For n = 1 the sum is empty and
+/// s = e₁ + δ∫e₁; Eq. (22)'s extra gain c is handled by [`FirstOrderIsmc`](crate::FirstOrderIsmc).
+///
+/// With δ > 0 the error on s = 0 obeys λ^n + c_{n−1}λ^{n−1} + … + c₁λ + δ instead; the paper (and
+/// this check) only constrains the δ = 0 part, so keep δ small or check that polynomial too.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlidingSurface<const N: usize> {
+    /// c₁ … c_{n−1}, then c_n = 1.
+    coefficients: [f64; N],
+    integral_gain: f64,
+}
+
+impl<const N: usize> SlidingSurface<N> {
+    /// A validated surface from c₁ … c_{n−1} (exactly `N − 1` values) and δ = `integral_gain`.
+    ///
+    /// `N`, the relative degree, must be at least 1 (checked at compile time).
+    ///
+    /// # Errors
+    /// - [`IsmcError::WrongSurfaceCoefficientCount`] if `coefficients.len() != N − 1`;
+    /// - [`IsmcError::InvalidSurfaceCoefficient`] if a coefficient is not finite;
+    /// - [`IsmcError::InvalidGain`] if δ is negative or not finite;
+    /// - [`IsmcError::NotHurwitz`] if the polynomial of Eq. (2) has a root with real part ≥ 0
+    ///   (Routh–Hurwitz test; the error reports the root with the largest real part, from the
+    ///   companion-matrix eigenvalues);
+    /// - [`IsmcError::RootsNotComputable`] if the coefficients span too many orders of magnitude
+    ///   for `f64` (e.g. 10²⁰⁰), or the root iteration fails.
+    pub fn new(coefficients: &[f64], integral_gain: f64) -> Result<Self, IsmcError> {
+        const { assert!(N >= 1, "the relative degree N must be at least 1") };
+        if coefficients.len() + 1 != N {
+            return Err(IsmcError::WrongSurfaceCoefficientCount {
+                relative_degree: N,
+                expected: N - 1,
+                got: coefficients.len(),
+            });
+        }
+        if let Some((i, &value)) = coefficients
+            .iter()
+            .enumerate()
+            .find(|(_, c)| !c.is_finite())
+        {
+            return Err(IsmcError::InvalidSurfaceCoefficient {
+                index: i + 1,
+                value,
+            });
+        }
+        check_gain("integral_gain", integral_gain)?;
+        check_hurwitz(coefficients)?;
+        let mut all = [1.0; N];
+        for (slot, &c) in all.iter_mut().zip(coefficients) {
+            *slot = c;
+        }
+        Ok(Self {
+            coefficients: all,
+            integral_gain,
+        })
+    }
+
+    /// The relative degree n = `N`.
+    #[must_use]
+    pub const fn relative_degree(&self) -> usize {
+        N
+    }
+
+    /// c₁ … c_{n−1} (empty for n = 1).
+    #[must_use]
+    pub fn coefficients(&self) -> &[f64] {
+        self.coefficients.split_last().map_or(&[], |(_, rest)| rest)
+    }
+
+    /// δ, the integral gain.
+    #[must_use]
+    pub fn integral_gain(&self) -> f64 {
+        self.integral_gain
+    }
+
+    /// Eq. (2): s = Σ_{i=1}^{n−1} c_i e_i + e_n + δ·I, with `errors` = [e₁, …, e_n] and
+    /// `integral` = I = ∫e₁.
+    #[inline]
+    #[must_use]
+    pub fn evaluate(&self, errors: &[f64; N], integral: f64) -> f64 {
+        let mut s = self.integral_gain * integral;
+        for (c, e) in self.coefficients.iter().zip(errors) {
+            s += c * e;
+        }
+        s
+    }
+
+    /// Σ_{j=1}^{n−1} c_j ė_j = Σ c_j e_{j+1}, the surface term of the control law Eq. (7).
+    #[inline]
+    pub(crate) fn derivative_terms(&self, errors: &[f64; N]) -> f64 {
+        self.coefficients
+            .iter()
+            .zip(errors.iter().skip(1))
+            .map(|(c, e)| c * e)
+            .sum()
+    }
+}
+
+/// The polynomial c₁ + c₂λ + … + c_mλ^{m−1} + λ^m rescaled by λ = ρ·ν, with
+/// ρ = max_i |c_i|^{1/(m−i+1)}, so that every coefficient of the ν polynomial has magnitude ≤ 1.
+/// Returns ρ and the rescaled c's, or `None` if a non-zero coefficient underflows (the roots then
+/// span too many orders of magnitude to be resolved in `f64`).
+fn rescale(coefficients: &[f64]) -> Option<(f64, Vec<f64>)> {
+    let m = coefficients.len();
+    let rho = coefficients
+        .iter()
+        .enumerate()
+        .map(|(i, c)| c.abs().powf(1.0 / (m - i) as f64))
+        .fold(0.0, f64::max);
+    let rho = if rho > 0.0 && rho.is_finite() {
+        rho
+    } else {
+        1.0
+    };
+    let scaled: Vec<f64> = coefficients
+        .iter()
+        .enumerate()
+        .map(|(i, &c)| (0..m - i).fold(c, |acc, _| acc / rho))
+        .collect();
+    let lost = coefficients
+        .iter()
+        .zip(&scaled)
+        .any(|(&c, &a)| c != 0.0 && !a.is_normal());
+    (!lost).then_some((rho, scaled))
+}
+
+/// The Routh–Hurwitz test: true iff every root of c₁ + … + c_mλ^{m−1} + λ^m has a negative real
+/// part (all first-column entries of the Routh array positive; a zero counts as failure).
+fn routh_hurwitz(coefficients: &[f64]) -> bool {
+    // Descending powers: 1, c_m, c_{m−1}, …, c₁.
+    let descending: Vec<f64> = std::iter::once(1.0)
+        .chain(coefficients.iter().rev().copied())
+        .collect();
+    let mut upper: Vec<f64> = descending.iter().step_by(2).copied().collect();
+    let mut lower: Vec<f64> = descending.iter().skip(1).step_by(2).copied().collect();
+    for _ in 0..coefficients.len() {
+        let pivot = lower.first().copied().unwrap_or(0.0);
+        if pivot.is_nan() || pivot <= 0.0 {
+            return false;
+        }
+        let head = upper.first().copied().unwrap_or(0.0);
+        let next: Vec<f64> = (0..upper.len().saturating_sub(1))
+            .map(|j| {
+                let a = upper.get(j + 1).copied().unwrap_or(0.0);
+                let b = lower.get(j + 1).copied().unwrap_or(0.0);
+                (pivot * a - head * b) / pivot
+            })
+            .collect();
+        upper = lower;
+        lower = next;
+    }
+    true
+}
+
+/// Roots of the monic polynomial ν^m + a_m ν^{m−1} + … + a₁ (`scaled` = [a₁, …, a_m], magnitudes
+/// ≤ 1) as the eigenvalues of its balanced companion matrix; `None` if the iteration did not
+/// converge. Matrices on which the shifted QR iteration stalls (e.g. those of ν⁴ + 1 or ν³) are
+/// retried as C + σI.
+fn polynomial_roots(scaled: &[f64]) -> Option<Vec<Complex<f64>>> {
+    let m = scaled.len();
+    [0.0, 0.5, -0.5].into_iter().find_map(|shift| {
+        // Companion matrix: ones on the subdiagonal, −a in the last column, plus σ on the diagonal.
+        let mut companion = DMatrix::from_fn(m, m, |i, j| {
+            let entry = if j + 1 == m {
+                -scaled.get(i).copied().unwrap_or(0.0)
+            } else if i == j + 1 {
+                1.0
+            } else {
+                0.0
+            };
+            if i == j { entry + shift } else { entry }
+        });
+        balance_parlett_reinsch(&mut companion);
+        let schur = Schur::try_new(companion, f64::EPSILON, MAX_SCHUR_ITERATIONS)?;
+        Some(
+            schur
+                .complex_eigenvalues()
+                .iter()
+                .map(|z| z - shift)
+                .collect(),
+        )
+    })
+}
+
+/// Checks that every root of the Eq. (2) polynomial has a negative real part (finite inputs).
+///
+/// The verdict comes from the Routh–Hurwitz test on the rescaled polynomial, which is exact up to
+/// round-off and needs no iteration; the companion-matrix eigenvalues (nalgebra's Schur
+/// decomposition) locate the offending root for the error. Deciding from the eigenvalues alone
+/// misjudges badly graded polynomials (e.g. λ³ + 10³⁰(λ² + λ + 1)).
+fn check_hurwitz(coefficients: &[f64]) -> Result<(), IsmcError> {
+    if coefficients.is_empty() {
+        return Ok(());
+    }
+    let not_computable = || IsmcError::RootsNotComputable(coefficients.to_vec());
+    let (rho, scaled) = rescale(coefficients).ok_or_else(not_computable)?;
+    if routh_hurwitz(&scaled) {
+        return Ok(());
+    }
+    let worst = polynomial_roots(&scaled)
+        .ok_or_else(not_computable)?
+        .into_iter()
+        .max_by(|a, b| a.re.total_cmp(&b.re))
+        .ok_or_else(not_computable)?;
+    Err(IsmcError::NotHurwitz {
+        coefficients: coefficients.to_vec(),
+        re: worst.re * rho,
+        im: worst.im * rho,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use proptest::prelude::*;
+
+    #[test]
+    fn first_order_surface_has_no_coefficients() {
+        let s = SlidingSurface::<1>::new(&[], 0.5).unwrap();
+        assert!(s.coefficients().is_empty());
+        assert_eq!(s.relative_degree(), 1);
+        assert_relative_eq!(s.evaluate(&[0.2], 2.0), 0.2 + 0.5 * 2.0);
+        assert_eq!(s.derivative_terms(&[0.2]), 0.0);
+    }
+
+    #[test]
+    fn third_order_surface_is_eq_2() {
+        // (λ + 1)(λ + 2) = 2 + 3λ + λ².
+        let s = SlidingSurface::<3>::new(&[2.0, 3.0], 0.1).unwrap();
+        assert_eq!(s.coefficients(), &[2.0, 3.0]);
+        assert_relative_eq!(
+            s.evaluate(&[1.0, -2.0, 0.5], 4.0),
+            2.0 * 1.0 + 3.0 * -2.0 + 0.5 + 0.1 * 4.0
+        );
+        assert_relative_eq!(
+            s.derivative_terms(&[1.0, -2.0, 0.5]),
+            2.0 * -2.0 + 3.0 * 0.5
+        );
+    }
+
+    #[test]
+    fn wrong_coefficient_count() {
+        let e = SlidingSurface::<3>::new(&[1.0], 0.0).unwrap_err();
+        assert_eq!(
+            e,
+            IsmcError::WrongSurfaceCoefficientCount {
+                relative_degree: 3,
+                expected: 2,
+                got: 1
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            "a plant of relative degree 3 needs 2 surface coefficients c_1..c_(n-1) (Eq. 2), got 1"
+        );
+        assert!(SlidingSurface::<1>::new(&[1.0], 0.0).is_err());
+    }
+
+    #[test]
+    fn non_finite_coefficient() {
+        let e = SlidingSurface::<3>::new(&[1.0, f64::INFINITY], 0.0).unwrap_err();
+        assert_eq!(
+            e,
+            IsmcError::InvalidSurfaceCoefficient {
+                index: 2,
+                value: f64::INFINITY
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            "surface coefficient c_2 (Eq. 2) must be finite, got inf"
+        );
+    }
+
+    #[test]
+    fn negative_integral_gain() {
+        assert_eq!(
+            SlidingSurface::<2>::new(&[1.0], -0.1),
+            Err(IsmcError::InvalidGain {
+                name: "integral_gain",
+                value: -0.1
+            })
+        );
+    }
+
+    #[test]
+    fn known_polynomials() {
+        // (λ + 1)(λ + 2): accepted.
+        assert!(SlidingSurface::<3>::new(&[2.0, 3.0], 0.0).is_ok());
+        // λ² − λ + 1: roots 1/2 ± i√3/2, rejected with that root.
+        match SlidingSurface::<3>::new(&[1.0, -1.0], 0.0) {
+            Err(IsmcError::NotHurwitz {
+                coefficients,
+                re,
+                im,
+            }) => {
+                assert_eq!(coefficients, vec![1.0, -1.0]);
+                assert_relative_eq!(re, 0.5, epsilon = 1e-12);
+                assert_relative_eq!(im.abs(), 3f64.sqrt() / 2.0, epsilon = 1e-12);
+            }
+            other => panic!("expected NotHurwitz, got {other:?}"),
+        }
+        // λ + c₁ with c₁ ≤ 0.
+        assert!(matches!(
+            SlidingSurface::<2>::new(&[-0.5], 0.0),
+            Err(IsmcError::NotHurwitz { re, .. }) if (re - 0.5).abs() < 1e-12
+        ));
+        // Marginal: λ² + 1 (roots ±i) and λ (root 0).
+        assert!(matches!(
+            SlidingSurface::<3>::new(&[1.0, 0.0], 0.0),
+            Err(IsmcError::NotHurwitz { .. })
+        ));
+        assert!(matches!(
+            SlidingSurface::<2>::new(&[0.0], 0.0),
+            Err(IsmcError::NotHurwitz { .. })
+        ));
+        // All coefficients positive but not Hurwitz: λ³ + λ² + λ + 2 (needs c₃c₂ > c₁).
+        assert!(matches!(
+            SlidingSurface::<4>::new(&[2.0, 1.0, 1.0], 0.0),
+            Err(IsmcError::NotHurwitz { re, .. }) if re > 0.0
+        ));
+        // ... and λ³ + 2λ² + 2λ + 1 = (λ + 1)(λ² + λ + 1) is.
+        assert!(SlidingSurface::<4>::new(&[1.0, 2.0, 2.0], 0.0).is_ok());
+    }
+
+    #[test]
+    fn not_hurwitz_message() {
+        let e = IsmcError::NotHurwitz {
+            coefficients: vec![1.0, -1.0],
+            re: 0.5,
+            im: -0.25,
+        };
+        assert_eq!(
+            e.to_string(),
+            "surface coefficients [1.0, -1.0] are not Hurwitz: the polynomial c_1 + c_2 λ + ... \
+             + λ^(n-1) of Eq. (2) has the root 0.5 -0.25i, whose real part is not negative; \
+             choose coefficients whose roots all lie in the open left half-plane, e.g. those of \
+             (λ + 1)^(n-1)"
+        );
+    }
+
+    #[test]
+    fn graded_coefficients_are_judged_exactly() {
+        // λ³ + M(λ² + λ + 1) is Hurwitz (c₃c₂ > c₁) for every M > 1; the eigenvalues of its
+        // companion matrix put a root in the right half-plane for M = 10³⁰.
+        for m in [1e3, 1e10, 1e30, 1e100] {
+            assert!(SlidingSurface::<4>::new(&[m; 3], 0.0).is_ok(), "M = {m:e}");
+        }
+        // (λ + 10⁻⁶)(λ + 1)(λ + 10⁶).
+        let c = [1.0, 1e6 + 1.0 + 1e-6, 1e6 + 1.0 + 1e-6];
+        assert!(SlidingSurface::<4>::new(&c, 0.0).is_ok());
+        // (λ − 10⁻⁶)(λ + 1)(λ + 10⁶): the small unstable root is found.
+        let c = [-1.0, 1e6 - 1.0 - 1e-6, 1e6 + 1.0 - 1e-6];
+        match SlidingSurface::<4>::new(&c, 0.0) {
+            Err(IsmcError::NotHurwitz { re, im, .. }) => {
+                assert_relative_eq!(re, 1e-6, max_relative = 1e-6);
+                assert_eq!(im, 0.0);
+            }
+            other => panic!("expected NotHurwitz, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn coefficients_beyond_double_precision() {
+        let huge = [f64::MAX; 3];
+        let e = SlidingSurface::<4>::new(&huge, 0.0).unwrap_err();
+        assert_eq!(e, IsmcError::RootsNotComputable(huge.to_vec()));
+        assert!(SlidingSurface::<4>::new(&[1e200; 3], 0.0).is_err());
+        assert_eq!(
+            IsmcError::RootsNotComputable(vec![1e200, 1.0]).to_string(),
+            "cannot check the surface polynomial with coefficients [1e200, 1.0]: they span too \
+             many orders of magnitude for double precision (or the root iteration did not \
+             converge); rescale time or use coefficients of moderate size"
+        );
+    }
+
+    #[test]
+    fn stalling_matrices_are_retried() {
+        // ν⁴ + 1 (roots e^{±iπ/4}, e^{±3iπ/4}) and ν³ stall the unshifted iteration.
+        match SlidingSurface::<5>::new(&[1.0, 0.0, 0.0, 0.0], 0.0) {
+            Err(IsmcError::NotHurwitz { re, im, .. }) => {
+                assert_relative_eq!(re, 0.5f64.sqrt(), epsilon = 1e-9);
+                assert_relative_eq!(im.abs(), 0.5f64.sqrt(), epsilon = 1e-9);
+            }
+            other => panic!("expected NotHurwitz, got {other:?}"),
+        }
+        assert!(matches!(
+            SlidingSurface::<4>::new(&[0.0; 3], 0.0),
+            Err(IsmcError::NotHurwitz { re, .. }) if re.abs() < 1e-3
+        ));
+    }
+
+    /// Coefficients c₁ … c_m of the monic polynomial Π (λ − r_i), lowest degree first.
+    fn from_roots(roots: &[f64]) -> Vec<f64> {
+        let mut poly = vec![1.0]; // highest degree last
+        for &r in roots {
+            let mut next = vec![0.0; poly.len() + 1];
+            for (i, &a) in poly.iter().enumerate() {
+                next[i + 1] += a;
+                next[i] -= r * a;
+            }
+            poly = next;
+        }
+        poly.pop();
+        poly
+    }
+
+    proptest! {
+        #[test]
+        fn products_of_stable_factors_are_accepted(
+            roots in proptest::collection::vec(0.1f64..5.0, 3)
+        ) {
+            let negative: Vec<f64> = roots.iter().map(|r| -r).collect();
+            prop_assert!(SlidingSurface::<4>::new(&from_roots(&negative), 0.0).is_ok());
+        }
+
+        #[test]
+        fn one_unstable_factor_is_rejected_and_reported(
+            stable in proptest::collection::vec(0.1f64..5.0, 2),
+            unstable in 0.1f64..5.0,
+        ) {
+            let roots = [-stable[0], -stable[1], unstable];
+            match SlidingSurface::<4>::new(&from_roots(&roots), 0.0) {
+                Err(IsmcError::NotHurwitz { re, im, .. }) => {
+                    prop_assert!((re - unstable).abs() < 1e-6 * (1.0 + unstable));
+                    prop_assert!(im.abs() < 1e-6);
+                }
+                other => prop_assert!(false, "expected NotHurwitz, got {:?}", other),
+            }
+        }
+    }
+}
