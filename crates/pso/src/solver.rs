@@ -182,7 +182,6 @@ impl Pso {
                     let cutoffs = cutoffs_on.then_some(cutoffs);
                     fitness.cost_batch(Batch::new(x, dimension, cutoffs), results);
                 });
-            drop(update);
             evaluations += m;
 
             // Personal bests (strictly lower replaces), then the global best (lowest index on ties).

@@ -1,0 +1,31 @@
+//! The optimizer's own overhead per particle update (Eqs. 11–12, bounds, bookkeeping), with a
+//! trivial fitness so the fitness cost is negligible.
+//!
+//! Run with `cargo bench -p pso -- --quick`. Throughput is in particle updates
+//! (`m · G_max` per run); criterion reports time per element.
+
+#![allow(clippy::unwrap_used)]
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use pso::{Config, Pso};
+
+fn overhead(c: &mut Criterion) {
+    let mut group = c.benchmark_group("overhead");
+    for (dimension, swarm, generations) in [(5, 20, 200), (30, 40, 100)] {
+        let config = Config::builder(vec![(-1.0, 1.0); dimension])
+            .swarm_size(swarm)
+            .max_generations(generations)
+            .build()
+            .unwrap();
+        let pso = Pso::new(config);
+        let trivial = |x: &[f64]| x[0];
+        group.throughput(Throughput::Elements((swarm * generations) as u64));
+        group.bench_function(format!("l{dimension}_m{swarm}_g{generations}"), |b| {
+            b.iter(|| pso.minimize(&trivial).unwrap().best_fitness)
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, overhead);
+criterion_main!(benches);

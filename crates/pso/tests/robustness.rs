@@ -1,0 +1,157 @@
+//! Fitness hygiene (NaN, errors) and the stopping rules.
+
+use std::fmt;
+
+use pso::{Config, Fitness, Inertia, InertiaSchedule, Pso, PsoError, Recorder, StopReason};
+
+use crate::functions::sphere;
+
+#[derive(Debug)]
+struct Diverged;
+impl fmt::Display for Diverged {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("simulation diverged")
+    }
+}
+impl std::error::Error for Diverged {}
+
+/// Sphere, but NaN for x0 > 1 and an error for x0 < -1.
+struct Fragile;
+impl Fitness for Fragile {
+    type Error = Diverged;
+    fn cost(&self, x: &[f64]) -> Result<f64, Diverged> {
+        match x[0] {
+            v if v > 1.0 => Ok(f64::NAN),
+            v if v < -1.0 => Err(Diverged),
+            _ => Ok(sphere(x)),
+        }
+    }
+}
+
+#[test]
+fn nan_and_errors_rank_as_infinity_and_are_counted() {
+    let config = Config::builder([(-5.0, 5.0), (-5.0, 5.0)])
+        .max_generations(50)
+        .seed(3)
+        .build()
+        .unwrap();
+    let mut history = Recorder::new();
+    let result = Pso::new(config).run(&Fragile, &mut history).unwrap();
+    assert!(result.failed_evaluations > 0);
+    let per_generation: usize = history.records().iter().map(|r| r.failed).sum();
+    assert_eq!(per_generation, result.failed_evaluations);
+    assert!(result.best_fitness.is_finite() && result.best_fitness < 1e-3);
+    assert!(result.best_position[0].abs() <= 1.0);
+    for r in history.records() {
+        assert!(!r.best_fitness.is_nan());
+        assert!(r.mean_fitness.is_none_or(f64::is_finite));
+    }
+}
+
+#[test]
+fn all_failures_leave_an_infinite_best() {
+    let nan = |_: &[f64]| f64::NAN;
+    let config = Config::builder([(0.0, 1.0)])
+        .swarm_size(3)
+        .max_generations(4)
+        .build()
+        .unwrap();
+    let mut history = Recorder::new();
+    let result = Pso::new(config).run(&nan, &mut history).unwrap();
+    assert_eq!(result.best_fitness, f64::INFINITY);
+    assert_eq!(result.failed_evaluations, 15);
+    assert!(
+        history
+            .records()
+            .iter()
+            .all(|r| r.mean_fitness.is_none() && r.failed == 3)
+    );
+}
+
+#[test]
+fn target_stops_the_run() {
+    let config = Config::builder([(-5.0, 5.0); 3])
+        .max_generations(500)
+        .target_fitness(1e-4)
+        .build()
+        .unwrap();
+    let result = Pso::new(config).minimize(&sphere).unwrap();
+    assert_eq!(result.stop_reason, StopReason::TargetReached);
+    assert!(result.best_fitness <= 1e-4);
+    assert!(result.generations < 500);
+    assert_eq!(result.evaluations, 20 * (result.generations + 1));
+}
+
+#[test]
+fn stall_stops_a_run_that_cannot_improve() {
+    let flat = |_: &[f64]| 1.0;
+    let config = Config::builder([(-5.0, 5.0)])
+        .max_generations(100)
+        .stall(5, 1e-9)
+        .build()
+        .unwrap();
+    let result = Pso::new(config).minimize(&flat).unwrap();
+    assert_eq!(result.stop_reason, StopReason::Stalled);
+    assert_eq!(result.generations, 5);
+}
+
+#[test]
+fn max_generations_is_the_default_stop() {
+    let config = Config::builder([(-5.0, 5.0)])
+        .max_generations(7)
+        .stall(50, 0.0)
+        .build()
+        .unwrap();
+    let result = Pso::new(config).minimize(&sphere).unwrap();
+    assert_eq!(result.stop_reason, StopReason::MaxGenerations);
+    assert_eq!(result.generations, 7);
+}
+
+#[derive(Debug)]
+struct Wild;
+impl InertiaSchedule for Wild {
+    fn weight(&self, generation: usize, _: usize) -> f64 {
+        if generation < 3 { 0.7 } else { 1.5 }
+    }
+    fn range(&self) -> (f64, f64) {
+        (0.5, 0.9)
+    }
+}
+
+#[test]
+fn custom_schedule_is_used_and_checked() {
+    let config = Config::builder([(-5.0, 5.0)])
+        .inertia(Inertia::Custom(std::sync::Arc::new(Wild)))
+        .build()
+        .unwrap();
+    let err = Pso::new(config).minimize(&sphere).unwrap_err();
+    assert_eq!(
+        err,
+        PsoError::ScheduleOutOfRange {
+            generation: 3,
+            value: 1.5,
+            min: 0.5,
+            max: 0.9
+        }
+    );
+    assert!(
+        err.to_string()
+            .contains("outside its declared range [0.5, 0.9]")
+    );
+}
+
+#[test]
+fn recorder_follows_eq_13_and_counts_evaluations() {
+    let config = Config::builder([(-5.0, 5.0)])
+        .max_generations(10)
+        .build()
+        .unwrap();
+    let mut history = Recorder::new();
+    Pso::new(config).run(&sphere, &mut history).unwrap();
+    for (g, r) in history.records().iter().enumerate() {
+        assert_eq!(r.generation, g);
+        assert_eq!(r.evaluations, 20 * (g + 1));
+        approx::assert_relative_eq!(r.inertia, 0.9 - 0.05 * g as f64, epsilon = 1e-15);
+        assert!(r.fitness_spread.unwrap() >= 0.0);
+    }
+}
