@@ -1,8 +1,8 @@
 //! The ionic polymer metal composite (IPMC) actuator of the paper's Section 5.
 //!
 //! This crate provides the plant model of Eq. (16) with the parameters of Table 1, the
-//! stable evaluation of its model functions down to x = 0 exactly, and (in later
-//! modules) the operators of its robust right coprime factorization, Eqs. (17)–(21).
+//! stable evaluation of its model functions down to x = 0 exactly, and the operators of its
+//! robust right coprime factorization, Eqs. (17)–(21), as `operator::Operator<f64>`s.
 //!
 //! # Brief overview
 //!
@@ -11,6 +11,10 @@
 //!   It evaluates K(x), N(x), the affine form f(x), g(x), h(x) of Eq. (1) and the closed-form
 //!   Lie derivatives L_f h = −x/κ and L_g h = a/κ used by the `ismc` crate.
 //! - [`model`] holds the dimensionless functions φ, G and G′.
+//! - The RRCF operators (sibling crate `operator`): [`Numerator`] N (Eq. 17),
+//!   [`Denominator`] D (Eq. 18), [`NumeratorUncertainty`] ΔN (Eq. 19), [`OutputController`]
+//!   A (Eq. 20) and [`InputController`] B (Eq. 21). N and ΔN propagate exact derivatives by
+//!   the chain rule, so `operator::check_bezout` sees A∘N + B∘D = I to rounding error.
 //!
 //! The sign of Eq. (16) follows SPEC §1: `ẋ = K(x)·(a·u − x) + d`. The paper prints
 //! `(x − a·u)`, with which the open-loop plant is unstable and the Bezout identity
@@ -28,6 +32,20 @@
 //! assert!((plant.gain_k(0.0) - 0.787_345).abs() < 1e-6);
 //! // Open loop with u = 0 the state relaxes towards 0.
 //! assert!(plant.rhs(1.0, 0.0, 0.0) < 0.0);
+//!
+//! // The Bezout identity A∘N + B∘D = I (SPEC §2) on a quasi-state with its exact derivative.
+//! use ipmc_plant::{Denominator, InputController, Numerator, OutputController};
+//! use operator::{Identity, Signal, check_bezout};
+//! let w = Signal::sample_with_derivative(101, 0.01, |t: f64| 2.0 + t.sin(), f64::cos)?;
+//! let check = check_bezout(
+//!     &OutputController::new(plant),
+//!     &Numerator::new(plant),
+//!     &InputController::new(plant),
+//!     &Denominator::new(plant),
+//!     &Identity,
+//!     &[w],
+//! )?;
+//! assert!(check.relative < 1e-12);
 //! Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
@@ -35,7 +53,11 @@
 
 mod error;
 pub mod model;
+mod operators;
 mod params;
 
 pub use crate::error::PlantError;
+pub use crate::operators::{
+    Denominator, InputController, Numerator, NumeratorUncertainty, OutputController,
+};
 pub use crate::params::{Parameters, Plant};

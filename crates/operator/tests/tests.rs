@@ -6,6 +6,7 @@ use operator::{
     Pointwise, Signal, WholeSignal, check_bezout, check_robust,
 };
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 
 /// Golden-ratio sequence in [0, 1): a deterministic, well-spread index → number map.
 fn spread(i: usize) -> f64 {
@@ -131,7 +132,13 @@ fn robust_condition_depends_on_the_norm() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(32))]
+    // Seeded, so a failure reproduces on every run and needs no persistence file.
+    #![proptest_config(ProptestConfig {
+        cases: 32,
+        rng_seed: RngSeed::Fixed(20_230_816),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     /// The finite difference of a smooth signal is second order: halving h divides the error by ≈ 4.
     #[test]
