@@ -238,3 +238,216 @@ fn errors<const N: usize, P: AffinePlant<N>>(
     }
     e
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{FirstOrderIsmc, IsmcGains};
+    use approx::assert_relative_eq;
+
+    /// ẋ = −x/κ + (a/κ)·u, y = x: the IPMC's Lie derivatives (SPEC §2) on a linear state.
+    struct FirstOrder {
+        kappa: f64,
+        a: f64,
+    }
+
+    impl AffinePlant<1> for FirstOrder {
+        type State = f64;
+        fn output_derivatives(&self, x: &f64) -> [f64; 1] {
+            [*x]
+        }
+        fn lie_f_n_h(&self, x: &f64) -> f64 {
+            -x / self.kappa
+        }
+        fn lie_g_lie_f_n_minus_1_h(&self, _: &f64) -> f64 {
+            self.a / self.kappa
+        }
+    }
+
+    /// ẍ = −2ẋ − sin x + (1 + x²)·u, y = x.
+    struct SecondOrder;
+
+    impl AffinePlant<2> for SecondOrder {
+        type State = [f64; 2];
+        fn output_derivatives(&self, x: &[f64; 2]) -> [f64; 2] {
+            *x
+        }
+        fn lie_f_n_h(&self, x: &[f64; 2]) -> f64 {
+            -2.0 * x[1] - x[0].sin()
+        }
+        fn lie_g_lie_f_n_minus_1_h(&self, x: &[f64; 2]) -> f64 {
+            1.0 + x[0] * x[0]
+        }
+    }
+
+    fn law(k: f64, xi: f64, mu: f64) -> ReachingLaw {
+        ReachingLaw::new(
+            k,
+            xi,
+            mu,
+            Switching::saturation(0.05).unwrap(),
+            OddPower::PAPER,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn reaching_law_validates_each_gain() {
+        let sw = Switching::Sign;
+        let p = OddPower::PAPER;
+        for (gains, name) in [
+            ([-1.0, 1.0, 1.0], "reaching_gain"),
+            ([1.0, f64::NAN, 1.0], "switching_gain"),
+            ([1.0, 1.0, f64::NEG_INFINITY], "terminal_gain"),
+        ] {
+            match ReachingLaw::new(gains[0], gains[1], gains[2], sw, p) {
+                Err(IsmcError::InvalidGain { name: n, .. }) => assert_eq!(n, name),
+                other => panic!("expected InvalidGain for {name}, got {other:?}"),
+            }
+        }
+        let r = law(2.0, 3.0, 0.5);
+        assert_eq!(
+            (r.reaching_gain(), r.switching_gain(), r.terminal_gain()),
+            (2.0, 3.0, 0.5)
+        );
+        assert_eq!(
+            (r.switching(), r.power()),
+            (
+                Switching::Saturation {
+                    boundary_layer: 0.05
+                },
+                p
+            )
+        );
+        assert_relative_eq!(
+            r.apply(0.01),
+            2.0 * 0.01 + 3.0 * 0.2 + 0.5 * 0.01f64.powf(5.0 / 7.0)
+        );
+        assert_eq!(
+            r.time_bound(0.5, 0.3),
+            crate::reaching_time_bound(0.5, 0.3, 2.0, 0.5, p).unwrap()
+        );
+    }
+
+    #[test]
+    fn relative_degree_one_reduces_to_eq_23_with_unit_surface_gain() {
+        let plant = FirstOrder {
+            kappa: 9.03,
+            a: 40.0,
+        };
+        let (k, xi, mu, delta) = (42.02, 90.68, 0.89, 0.0013);
+        let general = Ismc::new(
+            SlidingSurface::<1>::new(&[], delta).unwrap(),
+            law(k, xi, mu),
+        );
+        let first = FirstOrderIsmc::new(
+            IsmcGains::new(k, xi, mu, 1.0, delta).unwrap(),
+            Switching::saturation(0.05).unwrap(),
+            OddPower::PAPER,
+        );
+        for (x, r, i) in [(0.0, 0.2, 0.0), (0.3, 0.2, -0.7), (0.19, 0.2, 1.5)] {
+            let out = general
+                .control(&plant, &x, &Reference::constant(r), i)
+                .unwrap();
+            let e1 = x - r;
+            let s = first.surface(e1, i);
+            assert_relative_eq!(out.s, s, max_relative = 1e-15);
+            let u = first.control(-x / 9.03, 40.0 / 9.03, e1, s).unwrap();
+            assert_relative_eq!(out.u, u, max_relative = 1e-12);
+        }
+    }
+
+    #[test]
+    fn second_order_law_is_eq_7_by_hand() {
+        let (c1, delta) = (5.0, 6.0);
+        let ismc = Ismc::new(
+            SlidingSurface::<2>::new(&[c1], delta).unwrap(),
+            law(3.0, 1.0, 2.0),
+        );
+        let x = [0.4, -0.3];
+        let r = Reference::new([0.1, 0.2], -0.5);
+        let integral = 0.05;
+        let out = ismc.control(&SecondOrder, &x, &r, integral).unwrap();
+        let (e1, e2) = (0.4 - 0.1, -0.3 - 0.2);
+        let s = c1 * e1 + e2 + delta * integral;
+        assert_relative_eq!(out.s, s, max_relative = 1e-15);
+        assert_relative_eq!(
+            ismc.sliding_variable(&SecondOrder, &x, &r, integral),
+            s,
+            max_relative = 1e-15
+        );
+        let lf2 = -2.0 * -0.3 - 0.4f64.sin();
+        let sat = (s / 0.05).clamp(-1.0, 1.0);
+        let expected =
+            -(lf2 + c1 * e2 - -0.5 + delta * e1 + 3.0 * s + sat + 2.0 * OddPower::PAPER.apply(s))
+                / (1.0 + 0.16);
+        assert_relative_eq!(out.u, expected, max_relative = 1e-14);
+        // Closing the loop: s' = c₁ė₁ + ė₂ + δe₁ equals the reaching law's −(k·s + ξ·sat + μ·s^{p/q}).
+        let y_ddot = lf2 + (1.0 + 0.16) * out.u;
+        let s_dot = c1 * e2 + (y_ddot - -0.5) + delta * e1;
+        assert_relative_eq!(s_dot, -ismc.reaching_law().apply(s), max_relative = 1e-12);
+    }
+
+    #[test]
+    fn step_uses_the_integral_before_its_update() {
+        let plant = FirstOrder { kappa: 1.0, a: 1.0 };
+        let mut ismc = Ismc::new(
+            SlidingSurface::<1>::new(&[], 0.5).unwrap(),
+            law(1.0, 0.0, 0.0),
+        );
+        let r = Reference::constant(0.2);
+        let first = ismc.step(&plant, &0.0, &r, 0.01).unwrap();
+        assert_relative_eq!(first.s, -0.2); // I₀ = 0
+        assert_relative_eq!(ismc.integral(), -0.2 * 0.01);
+        let second = ismc.step(&plant, &0.1, &r, 0.01).unwrap();
+        assert_relative_eq!(second.s, -0.1 + 0.5 * -0.002);
+        assert_relative_eq!(ismc.integral(), -0.002 - 0.001);
+        assert_eq!(second, ismc.control(&plant, &0.1, &r, -0.002).unwrap());
+        ismc.reset();
+        assert_eq!(ismc.integral(), 0.0);
+        assert_eq!(ismc.surface().integral_gain(), 0.5);
+    }
+
+    #[test]
+    fn step_rejects_bad_time_steps_and_keeps_its_state() {
+        let plant = FirstOrder { kappa: 1.0, a: 1.0 };
+        let mut ismc = Ismc::new(
+            SlidingSurface::<1>::new(&[], 0.5).unwrap(),
+            law(1.0, 0.0, 0.0),
+        );
+        let r = Reference::constant(0.2);
+        for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+            match ismc.step(&plant, &0.0, &r, dt) {
+                Err(IsmcError::InvalidTimeStep(v)) => assert!(v.is_nan() || v == dt),
+                other => panic!("expected InvalidTimeStep, got {other:?}"),
+            }
+        }
+        assert_eq!(ismc.integral(), 0.0);
+        assert_eq!(
+            IsmcError::InvalidTimeStep(-0.001).to_string(),
+            "time step must be positive and finite, got -0.001"
+        );
+    }
+
+    #[test]
+    fn singular_input_gain_is_an_error() {
+        let plant = FirstOrder { kappa: 1.0, a: 0.0 };
+        let mut ismc = Ismc::new(
+            SlidingSurface::<1>::new(&[], 0.5).unwrap(),
+            law(1.0, 0.0, 0.0),
+        );
+        assert_eq!(
+            ismc.step(&plant, &0.0, &Reference::constant(0.2), 1e-3),
+            Err(IsmcError::SingularInputGain(0.0))
+        );
+        assert_eq!(ismc.integral(), 0.0);
+    }
+
+    #[test]
+    fn constant_reference_has_zero_derivatives() {
+        assert_eq!(
+            Reference::<3>::constant(0.4),
+            Reference::new([0.4, 0.0, 0.0], 0.0)
+        );
+    }
+}
