@@ -1,6 +1,73 @@
-//! Finite-time integral sliding mode control (paper Section 3, Eqs. 2–10, 22–23).
+//! Finite-time integral sliding mode control (ISMC) for affine SISO plants, the paper's Section 3
+//! (Eqs. 2–10) and its first-order IPMC form (Section 5, Eqs. 22–23).
 //!
-//! WIP front door.
+//! This crate provides the integral sliding surface of Eq. (2) with a Hurwitz check of its
+//! coefficients, the finite-time control law of Eq. (7) for a plant of any relative degree n,
+//! the switching functions of Eqs. (7) and (10), the finite reaching-time bound of Eq. (9), and
+//! the relative-degree-1 law of Eqs. (22)–(23) with the five gains the paper tunes by PSO. The
+//! controller never integrates a plant and never does I/O.
+//!
+//! # Brief overview
+//!
+//! - [`AffinePlant<N>`](AffinePlant) is the problem side: the user's plant of relative degree `N`
+//!   supplies y, ẏ, …, y^{(n−1)}, L_f^n h and L_g L_f^{n−1} h at its state (Eq. 6).
+//! - [`SlidingSurface<N>`](SlidingSurface) is Eq. (2), s = Σ c_i e_i + e_n + δ∫e₁; it refuses
+//!   non-Hurwitz coefficients and reports the offending root.
+//! - [`ReachingLaw`] is k·s + ξ·sw(s) + μ·s^{p/q} with a [`Switching`] function (sign, sat(Δ) of
+//!   Eq. 10, tanh) and an [`OddPower`] p/q; [`reaching_time_bound`] is Eq. (9).
+//! - [`Ismc<N>`](Ismc) is the controller of Eq. (7); [`Ismc::step`] owns the error integral
+//!   (rectangle rule, as SPEC §4) and returns a [`ControlOutput`] (u and s). [`Reference`] carries
+//!   y_d and the derivatives Eq. (7) needs.
+//! - [`IsmcGains`] (k, ξ, μ, c, δ, [`IsmcGains::PAPER`]) and [`FirstOrderIsmc`] are Eqs. (22)–(23)
+//!   for the IPMC of sibling crate `ipmc-plant` (L_f h = −x/κ, L_g h = a/κ); `scenarios` runs the
+//!   closed loop and `pso` tunes the gains. [`IsmcError`] is the one error type.
+//!
+//! `docs/ISMC.md` derives Eq. (23) from Eq. (7) and compares Eq. (9) with SPEC §6.
+//!
+//! # Example
+//!
+//! ```
+//! use ismc::{
+//!     AffinePlant, FirstOrderIsmc, Ismc, IsmcGains, OddPower, ReachingLaw, Reference,
+//!     SlidingSurface, Switching,
+//! };
+//!
+//! // Eq. (23) with the paper's gains at the first control period of SPEC §4: x = 0, r = 0.2.
+//! let (kappa, a) = (9.033_307_101, 40.017_054_12);
+//! let law = FirstOrderIsmc::new(IsmcGains::PAPER, Switching::saturation(0.05)?, OddPower::PAPER);
+//! let (x, r) = (0.0, 0.2);
+//! let e1 = x - r; // y = N(0) = 0
+//! let s = law.surface(e1, 0.0);
+//! let u = law.control(-x / kappa, a / kappa, e1, s)?;
+//! assert!(u > 0.0);
+//!
+//! // Any plant of relative degree n: a double integrator ÿ = u (n = 2).
+//! struct DoubleIntegrator;
+//! impl AffinePlant<2> for DoubleIntegrator {
+//!     type State = [f64; 2];
+//!     fn output_derivatives(&self, x: &[f64; 2]) -> [f64; 2] { *x }
+//!     fn lie_f_n_h(&self, _: &[f64; 2]) -> f64 { 0.0 }
+//!     fn lie_g_lie_f_n_minus_1_h(&self, _: &[f64; 2]) -> f64 { 1.0 }
+//! }
+//! // s = 2·e₁ + e₂ + 0.5·∫e₁; λ + 2 is Hurwitz.
+//! let surface = SlidingSurface::new(&[2.0], 0.5)?;
+//! let reaching = ReachingLaw::new(4.0, 0.5, 1.0, Switching::saturation(0.01)?, OddPower::PAPER)?;
+//! let mut ismc = Ismc::new(surface, reaching);
+//! let (mut x, dt) = ([1.0, 0.0], 1e-3);
+//! let s0 = ismc.sliding_variable(&DoubleIntegrator, &x, &Reference::constant(0.0), 0.0);
+//! let bound = reaching.time_bound(0.0, s0); // Eq. (9)
+//! for _ in 0..3000 {
+//!     let out = ismc.step(&DoubleIntegrator, &x, &Reference::constant(0.0), dt)?;
+//!     // Exact zero-order-hold step of ÿ = u.
+//!     x = [x[0] + dt * x[1] + 0.5 * dt * dt * out.u, x[1] + dt * out.u];
+//! }
+//! let s = ismc.sliding_variable(&DoubleIntegrator, &x, &Reference::constant(0.0), ismc.integral());
+//! assert!(bound < 3.0 && s.abs() < 1e-3);
+//!
+//! // Non-Hurwitz coefficients are refused: λ² − λ + 1 has roots ½ ± i√3/2.
+//! assert!(SlidingSurface::<3>::new(&[1.0, -1.0], 0.0).is_err());
+//! Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 #![deny(missing_docs)]
 

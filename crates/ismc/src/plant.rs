@@ -14,7 +14,7 @@ pub trait AffinePlant<const N: usize> {
     type State;
 
     /// The output and its first n − 1 time derivatives at x: [y, ẏ, …, y^{(n−1)}]
-    /// = [h, L_f h, …, L_f^{n−1} h](x) (u does not appear below y^{(n)}).
+    /// = \[h(x), L_f h(x), …, L_f^{n−1} h(x)\] (u does not appear below y^{(n)}).
     fn output_derivatives(&self, x: &Self::State) -> [f64; N];
 
     /// L_f^n h(x), the drift part of y^{(n)} (Eq. 6).
