@@ -78,6 +78,24 @@ fn robust_condition_holds_in_the_sobolev_norm() {
         "{}",
         est.estimate
     );
+    // The second term's coefficient (κΔ/2)·r′/r², at its worst over w ∈ [0, 20].
+    let r = ipmc_plant::model::sqrt_g_over_g_prime;
+    let (worst_w, coefficient) = (1..2000)
+        .map(|i| {
+            let w = 0.01 * f64::from(i);
+            let slope = (r(w + 1e-5) - r(w - 1e-5)) / 2e-5;
+            (
+                w,
+                Plant::default().kappa() * 0.05 / 2.0 * slope / (r(w) * r(w)),
+            )
+        })
+        .fold((0.0, 0.0), |best, c| if c.1 > best.1 { c } else { best });
+    println!(
+        "(kappa*Delta/2)*r'/r^2 is at most {coefficient:.4} (at w = {worst_w:.2}); it exceeds \
+         kappa*Delta/(2*sqrt 2) for |wdot| > {:.1}",
+        near_zero / coefficient
+    );
+    assert!(coefficient > 0.011 && coefficient < 0.013, "{coefficient}");
     // The worst pair is a real pair of distinct class members.
     assert!(est.worst.input_distance > 0.0);
 }
