@@ -43,7 +43,8 @@ where
     D: Operator<F> + ?Sized,
     M: Operator<F> + ?Sized,
 {
-    let mut result: Option<BezoutCheck<F>> = None;
+    let mut absolute_max = F::zero();
+    let mut worst: Option<BezoutCheck<F>> = None;
     for (index, w) in signals.iter().enumerate() {
         let left = a.apply(&n.apply(w)?)?.sum(&b.apply(&d.apply(w)?)?)?;
         let target = m.apply(w)?;
@@ -58,27 +59,23 @@ where
         } else {
             absolute
         };
-        let better = match &result {
-            None => true,
-            Some(r) => relative > r.relative,
-        };
-        let max_absolute = result.map_or(absolute, |r| r.absolute.max(absolute));
-        result = Some(match result {
-            Some(r) if !better => BezoutCheck {
-                absolute: max_absolute,
-                ..r
-            },
-            _ => BezoutCheck {
-                absolute: max_absolute,
+        absolute_max = absolute_max.max(absolute);
+        if worst.is_none_or(|best| relative > best.relative) {
+            worst = Some(BezoutCheck {
+                absolute,
                 relative,
                 signal: index,
                 sample,
                 norm: Norm::Sup,
-            },
-        });
+            });
+        }
     }
-    result.ok_or(OperatorError::NoSignals {
+    let worst = worst.ok_or(OperatorError::NoSignals {
         check: "the Bezout check",
+    })?;
+    Ok(BezoutCheck {
+        absolute: absolute_max,
+        ..worst
     })
 }
 
