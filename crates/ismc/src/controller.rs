@@ -357,6 +357,47 @@ mod tests {
         }
     }
 
+    /// Eq. (22) divided by c is an Eq. (2) surface s' = s/c = e₁ + (δ/c)·I, and Eq. (23) is
+    /// Eq. (7) on it with k' = k, ξ' = ξ/c, Δ' = Δ/c and μ' = μ·c^{p/q−1} (docs/ISMC.md).
+    #[test]
+    fn eq_23_is_eq_7_on_the_rescaled_surface() {
+        let plant = FirstOrder {
+            kappa: 9.033_307_101,
+            a: 40.017_054_12,
+        };
+        let g = IsmcGains::PAPER;
+        let c = g.surface_gain;
+        let first = FirstOrderIsmc::new(g, Switching::saturation(0.05).unwrap(), OddPower::PAPER);
+        let reaching = ReachingLaw::new(
+            g.reaching_gain,
+            g.switching_gain / c,
+            g.terminal_gain * c.powf(5.0 / 7.0 - 1.0),
+            Switching::saturation(0.05 / c).unwrap(),
+            OddPower::PAPER,
+        )
+        .unwrap();
+        let general = Ismc::new(
+            SlidingSurface::<1>::new(&[], g.integral_gain / c).unwrap(),
+            reaching,
+        );
+        for (x, r, i) in [
+            (0.0, 0.2, 0.0),
+            (0.5, 0.2, -0.4),
+            (0.19, 0.2, 2.0),
+            (3.0, 0.6, 10.0),
+        ] {
+            let out = general
+                .control(&plant, &x, &Reference::constant(r), i)
+                .unwrap();
+            let s = first.surface(x - r, i);
+            assert_relative_eq!(out.s * c, s, max_relative = 1e-14);
+            let u = first
+                .control(-x / plant.kappa, plant.a / plant.kappa, x - r, s)
+                .unwrap();
+            assert_relative_eq!(out.u, u, max_relative = 1e-12);
+        }
+    }
+
     #[test]
     fn second_order_law_is_eq_7_by_hand() {
         let (c1, delta) = (5.0, 6.0);
