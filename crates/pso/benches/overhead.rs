@@ -2,7 +2,9 @@
 //! trivial fitness so the fitness cost is negligible.
 //!
 //! Run with `cargo bench -p pso -- --quick`. Throughput is in particle updates
-//! (`m · G_max` per run); criterion reports time per element.
+//! (`m · G_max` per run); criterion reports elements per second. The `_1thread` variants run
+//! in a one-thread rayon pool, which shows the cost of the arithmetic without the fork-join of
+//! every generation.
 
 #![allow(clippy::unwrap_used)]
 
@@ -23,6 +25,15 @@ fn overhead(c: &mut Criterion) {
         group.bench_function(format!("l{dimension}_m{swarm}_g{generations}"), |b| {
             b.iter(|| pso.minimize(&trivial).unwrap().best_fitness)
         });
+        // The same in a one-thread pool: the arithmetic without the cost of spreading work.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        group.bench_function(
+            format!("l{dimension}_m{swarm}_g{generations}_1thread"),
+            |b| b.iter(|| pool.install(|| pso.minimize(&trivial).unwrap().best_fitness)),
+        );
     }
     group.finish();
 }

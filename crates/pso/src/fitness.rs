@@ -114,7 +114,7 @@ pub trait Fitness: Send + Sync {
 
     /// Evaluates a batch; `results[j]` receives particle `j` of the batch
     /// (`results.len() == batch.len()`). Default: [`Fitness::cost_with_cutoff`] particle by
-    /// particle.
+    /// particle. A result left unwritten counts as a failed evaluation.
     fn cost_batch(&self, batch: Batch<'_>, results: &mut [Result<Evaluation, Self::Error>]) {
         for ((position, cutoff), result) in batch.positions().zip(batch.cutoffs()).zip(results) {
             *result = self.cost_with_cutoff(position, cutoff);

@@ -179,6 +179,10 @@ impl Pso {
                             update_particle(x, v, p, rng, update);
                         }
                     }
+                    // A result the fitness leaves unwritten counts as failed, never stale.
+                    for result in results.iter_mut() {
+                        *result = Ok(Evaluation::Complete(f64::NAN));
+                    }
                     let cutoffs = cutoffs_on.then_some(cutoffs);
                     fitness.cost_batch(Batch::new(x, dimension, cutoffs), results);
                 });

@@ -68,6 +68,28 @@ fn all_failures_leave_an_infinite_best() {
     );
 }
 
+/// A batch fitness that forgets to write its results.
+struct Forgetful;
+impl Fitness for Forgetful {
+    type Error = std::convert::Infallible;
+    fn cost(&self, x: &[f64]) -> Result<f64, Self::Error> {
+        Ok(sphere(x))
+    }
+    fn cost_batch(&self, _: pso::Batch<'_>, _: &mut [Result<pso::Evaluation, Self::Error>]) {}
+}
+
+#[test]
+fn unwritten_batch_results_count_as_failed() {
+    let config = Config::builder([(0.0, 1.0)])
+        .swarm_size(5)
+        .max_generations(3)
+        .build()
+        .unwrap();
+    let result = Pso::new(config).minimize(&Forgetful).unwrap();
+    assert_eq!(result.failed_evaluations, 20);
+    assert_eq!(result.best_fitness, f64::INFINITY);
+}
+
 #[test]
 fn target_stops_the_run() {
     let config = Config::builder([(-5.0, 5.0); 3])

@@ -24,6 +24,11 @@ fn the_paper_setting_passes_on_the_eq_15_boundary() {
     .unwrap();
     assert!(config.stability_margin().abs() < 1e-12);
     assert_eq!(config.dimension(), 5);
+    // SPEC §5: 20 + 200·20 = 4 020 fitness evaluations.
+    let result = pso::Pso::new(config).minimize(&|x: &[f64]| x[0]).unwrap();
+    assert_eq!(result.evaluations, 4020);
+    assert_eq!(result.generations, 200);
+    assert_eq!(result.best_fitness, 1.0);
 }
 
 #[test]
