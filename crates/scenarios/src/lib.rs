@@ -1,6 +1,64 @@
 //! The closed-loop experiments of the paper's Section 5.
 //!
-//! Skeleton: the simulator, references, disturbances, controllers and metrics are being
-//! built (issue 3). Nothing here works yet.
+//! This crate provides the sampled-data simulator of SPEC §4 (zero-order hold at Ts, classical
+//! RK4 on the IPMC plant of Eq. 16), the references and disturbances of Figs. 9–13, the three
+//! compared controllers (ISMC-RRCF of Eqs. 22–23, PI-RRCF, PID) behind one trait, model
+//! uncertainty (ΔN of Eq. 19 and relative Table 1 errors), the tracking metrics, the paper's
+//! scenario as a TOML file, and the `scenarios` command-line tool.
+//!
+//! # Brief overview
+//!
+//! - [`ClosedLoop`] runs any [`Controller`] on a [`TruePlant`] with a reference and a
+//!   disturbance (any [`Signal`], usually a [`Waveform`]) over a [`SimulationConfig`] grid,
+//!   and returns a [`Run`]: an [`Outcome`] (`Completed`, `Diverged { t, reason }` or
+//!   `Abandoned` by an early-stop [`Cutoff`]) and [`Metrics`] (ISE, IAE, ITAE, ITSE, control
+//!   total variation, peak |u|, peak error after disturbance onsets). A [`Recorder`] receives
+//!   the trajectory; `()` records nothing.
+//! - The controllers: [`IsmcRrcf`] (built on `ismc::FirstOrderIsmc`), [`PiRrcf`] with its two
+//!   [`Realization`]s, [`Pid`]; [`AnyController`] picks one at run time.
+//! - [`Scenario`] is a whole experiment as TOML (`scenarios/paper.toml`, embedded as
+//!   [`Scenario::paper`]); [`Evaluator`] is the cheap gains → [`Run`] entry point for a tuner.
+//! - Sibling crates: `ipmc-plant` (the plant), `ismc` (the sliding mode law), `pso` (the tuner).
+//!
+//! # Example
+//!
+//! ```
+//! use scenarios::{Criterion, Cutoff, Scenario};
+//!
+//! // The paper's scenario, 2 s of it.
+//! let mut scenario = Scenario::paper();
+//! scenario.simulation.horizon = 2.0;
+//! let evaluator = scenario.evaluator()?;
+//! let run = evaluator.evaluate(&[42.02, 90.68, 0.89, 0.34, 0.0013], None)?;
+//! assert!(run.outcome.is_completed());
+//! assert!(run.metrics.ise > 0.0 && run.metrics.ise < 1e-3);
+//! // A tuner passes its best cost so far: a worse candidate stops early.
+//! let cutoff = Cutoff::new(Criterion::Ise, run.metrics.ise / 2.0)?;
+//! let worse = evaluator.evaluate(&[1.0, 1.0, 0.1, 0.34, 0.0013], Some(cutoff))?;
+//! assert!(!worse.outcome.is_completed());
+//! Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 #![deny(missing_docs)]
+
+mod controller;
+mod error;
+mod scenario;
+mod signal;
+mod simulate;
+mod uncertainty;
+
+pub use crate::controller::{
+    Action, AnyController, Controller, IsmcRrcf, Observation, PiGains, PiRrcf, Pid, PidGains,
+    Realization,
+};
+pub use crate::error::ScenarioError;
+pub use crate::scenario::{
+    ControllerConfig, ControllerKind, Evaluator, RealizationKind, Scenario, SwitchingKind,
+};
+pub use crate::signal::{Pulse, Signal, Sinusoid, Waveform};
+pub use crate::simulate::{
+    ClosedLoop, Criterion, Cutoff, DisturbancePeak, Divergence, Metrics, ONSET_WINDOW, Outcome,
+    Recorder, Run, Sample, SimulationConfig, convergence_time,
+};
+pub use crate::uncertainty::{TruePlant, Uncertainty};

@@ -1,0 +1,114 @@
+//! The crate's error type.
+
+use ipmc_plant::PlantError;
+use ismc::IsmcError;
+
+/// What can go wrong when building a scenario, a controller or a simulation.
+///
+/// A run that goes wrong (a state leaving the domain, a non-finite control) is not an error:
+/// it is an [`crate::Outcome::Diverged`] with its time and [`crate::Divergence`] reason.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The control period Ts is not positive and finite.
+    #[error(
+        "control period ts must be positive and finite (seconds), got {0}; the paper uses 0.001"
+    )]
+    InvalidPeriod(f64),
+    /// The horizon is not positive and finite, or shorter than half a control period.
+    #[error(
+        "simulation horizon must be positive, finite and at least one control period \
+         (seconds), got {0}; the paper uses 50"
+    )]
+    InvalidHorizon(f64),
+    /// Zero RK4 sub-steps per control period.
+    #[error("substeps (RK4 steps per control period) must be at least 1, got {0}")]
+    InvalidSubsteps(u32),
+    /// A controller gain is negative or not finite.
+    #[error("{controller} gain `{name}` must be finite and >= 0, got {value}")]
+    InvalidGain {
+        /// The controller (`pi-rrcf`, `pid`).
+        controller: &'static str,
+        /// The gain's name (`proportional_gain`, …).
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A gain list of the wrong length.
+    #[error("{controller} takes {expected} gains ({order}), got {got}")]
+    WrongGainCount {
+        /// The controller.
+        controller: &'static str,
+        /// How many gains it takes.
+        expected: usize,
+        /// Their order.
+        order: &'static str,
+        /// How many were given.
+        got: usize,
+    },
+    /// A filter time constant (τ of PI-RRCF `measured`, τ_d of PID) is not positive and finite.
+    #[error("filter time constant `{name}` must be positive and finite (seconds), got {value}")]
+    InvalidTimeConstant {
+        /// `tau` or `derivative_filter`.
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// An option that the chosen controller does not use.
+    #[error("option `{option}` does not apply to controller `{controller}`; remove it")]
+    NotApplicable {
+        /// The option.
+        option: &'static str,
+        /// The controller.
+        controller: &'static str,
+    },
+    /// An ISMC setting (gains, boundary layer) is invalid.
+    #[error(transparent)]
+    Ismc(#[from] IsmcError),
+    /// A plant parameter is invalid or unknown.
+    #[error(transparent)]
+    Plant(#[from] PlantError),
+    /// A relative parameter error or the output uncertainty Δ is not usable.
+    #[error(
+        "uncertainty `{name}` = {value} is invalid: relative errors must be finite and > -1, \
+         the output uncertainty Δ (Eq. 19) finite"
+    )]
+    InvalidUncertainty {
+        /// The parameter name, or `output` for Δ.
+        name: String,
+        /// The offending value.
+        value: f64,
+    },
+    /// A reference or disturbance component is invalid.
+    #[error("waveform `{field}` entry {index}: {reason}, got {value}")]
+    InvalidWaveform {
+        /// The component list (`steps`, `pulses`, …).
+        field: &'static str,
+        /// The entry's index in its list.
+        index: usize,
+        /// The offending value.
+        value: f64,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// An early-stop cutoff that is NaN or negative.
+    #[error("early-stop cutoff must be >= 0 and not NaN (use +inf for none), got {0}")]
+    InvalidCutoff(f64),
+    /// A scenario file that does not parse or does not match the schema. The message
+    /// names the key and gives its line and column.
+    #[error("scenario {source_name}: {message}")]
+    Toml {
+        /// The file (or `<paper>` for the embedded scenario).
+        source_name: String,
+        /// The parser's message, with line, column and the offending key.
+        message: String,
+    },
+    /// A file could not be read or written.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+}

@@ -1,0 +1,442 @@
+//! A whole experiment as a TOML file: plant, uncertainty, grid, reference, disturbance and
+//! controller. `scenarios/paper.toml` is the paper's, pinned by SPEC §4.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use ipmc_plant::{Parameters, Plant};
+use ismc::{IsmcGains, OddPower, Switching};
+use serde::{Deserialize, Serialize};
+use toml::Spanned;
+
+use crate::controller::{ISMC_RRCF, PI_RRCF, PID, check_time_constant};
+use crate::{
+    AnyController, ClosedLoop, Cutoff, IsmcRrcf, PiGains, PiRrcf, Pid, PidGains, Realization, Run,
+    ScenarioError, SimulationConfig, TruePlant, Uncertainty, Waveform,
+};
+
+/// Which controller a scenario runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ControllerKind {
+    /// ISMC-RRCF, gains k, ξ, μ, c, δ.
+    #[serde(rename = "ismc-rrcf")]
+    IsmcRrcf,
+    /// PI-RRCF, gains Kp, Ki.
+    #[serde(rename = "pi-rrcf")]
+    PiRrcf,
+    /// PID, gains Kp, Ki, Kd.
+    #[serde(rename = "pid")]
+    Pid,
+}
+
+impl ControllerKind {
+    /// The name used on the command line and in TOML.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::IsmcRrcf => ISMC_RRCF,
+            Self::PiRrcf => PI_RRCF,
+            Self::Pid => PID,
+        }
+    }
+}
+
+/// The ISMC's switching function sw(s) by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SwitchingKind {
+    /// sat(s/Δ), Eq. (10); `boundary_layer` is Δ.
+    Sat,
+    /// sign(s), Eq. (7) (Fig. 10).
+    Sign,
+    /// tanh(s/ε); `boundary_layer` is ε.
+    Smooth,
+}
+
+/// The `[controller]` table: which controller, its gains and its options.
+///
+/// Options that do not apply to the chosen controller are rejected by
+/// [`ControllerConfig::build`]. Defaults: sat with Δ = 0.05 (ISMC-RRCF), realization
+/// `model` and τ = 0.05 s for `measured` (PI-RRCF), τ_d = 0.01 s (PID).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerConfig {
+    /// The controller.
+    pub kind: ControllerKind,
+    /// Its gains: ISMC-RRCF k, ξ, μ, c, δ; PI-RRCF Kp, Ki; PID Kp, Ki, Kd.
+    pub gains: Vec<f64>,
+    /// ISMC-RRCF: the switching function.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub switching: Option<SwitchingKind>,
+    /// ISMC-RRCF: Δ of Eq. (10) for `sat`, ε for `smooth`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boundary_layer: Option<f64>,
+    /// PI-RRCF: `model` (default) or `measured`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub realization: Option<RealizationKind>,
+    /// PI-RRCF `measured`: the filter time constant τ \[s\].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau: Option<f64>,
+    /// PID: the derivative filter time constant τ_d \[s\].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub derivative_filter: Option<f64>,
+}
+
+/// PI-RRCF's realization by name (see [`Realization`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RealizationKind {
+    /// ŷ = N(v).
+    Model,
+    /// ŷ = the measured y, filtered.
+    Measured,
+}
+
+impl ControllerConfig {
+    /// The default boundary layer Δ = 0.05 (Eq. 10, SPEC §3).
+    pub const BOUNDARY_LAYER: f64 = 0.05;
+    /// The default filter time constant of PI-RRCF `measured`, 0.05 s.
+    pub const TAU: f64 = 0.05;
+
+    /// The paper's controller: ISMC-RRCF with its gains, sat, Δ = 0.05.
+    #[must_use]
+    pub fn paper() -> Self {
+        Self::new(
+            ControllerKind::IsmcRrcf,
+            IsmcGains::PAPER.to_array().to_vec(),
+        )
+    }
+
+    /// A controller with its default options.
+    #[must_use]
+    pub fn new(kind: ControllerKind, gains: Vec<f64>) -> Self {
+        Self {
+            kind,
+            gains,
+            switching: None,
+            boundary_layer: None,
+            realization: None,
+            tau: None,
+            derivative_filter: None,
+        }
+    }
+
+    /// The controller with these gains on `model` (the nominal plant).
+    ///
+    /// # Errors
+    /// Invalid gains or options ([`ScenarioError::InvalidGain`],
+    /// [`ScenarioError::WrongGainCount`], [`ScenarioError::Ismc`],
+    /// [`ScenarioError::InvalidTimeConstant`]), or an option that does not apply
+    /// ([`ScenarioError::NotApplicable`]).
+    pub fn build(&self, model: Plant) -> Result<AnyController, ScenarioError> {
+        self.build_with_gains(&self.gains, model)
+    }
+
+    /// As [`ControllerConfig::build`], with `gains` instead of the configured ones.
+    ///
+    /// # Errors
+    /// As [`ControllerConfig::build`].
+    pub fn build_with_gains(
+        &self,
+        gains: &[f64],
+        model: Plant,
+    ) -> Result<AnyController, ScenarioError> {
+        let name = self.kind.name();
+        let refuse = |option: &'static str, given: bool| {
+            if given {
+                Err(ScenarioError::NotApplicable {
+                    option,
+                    controller: name,
+                })
+            } else {
+                Ok(())
+            }
+        };
+        match self.kind {
+            ControllerKind::IsmcRrcf => {
+                refuse("realization", self.realization.is_some())?;
+                refuse("tau", self.tau.is_some())?;
+                refuse("derivative_filter", self.derivative_filter.is_some())?;
+                let width = self.boundary_layer.unwrap_or(Self::BOUNDARY_LAYER);
+                let switching = match self.switching.unwrap_or(SwitchingKind::Sat) {
+                    SwitchingKind::Sat => Switching::saturation(width)?,
+                    SwitchingKind::Smooth => Switching::tanh(width)?,
+                    SwitchingKind::Sign => {
+                        refuse("boundary_layer", self.boundary_layer.is_some())?;
+                        Switching::Sign
+                    }
+                };
+                let gains = IsmcGains::from_slice(gains)?;
+                Ok(AnyController::IsmcRrcf(IsmcRrcf::new(
+                    gains,
+                    switching,
+                    OddPower::PAPER,
+                    model,
+                )))
+            }
+            ControllerKind::PiRrcf => {
+                refuse("switching", self.switching.is_some())?;
+                refuse("boundary_layer", self.boundary_layer.is_some())?;
+                refuse("derivative_filter", self.derivative_filter.is_some())?;
+                let realization = match self.realization.unwrap_or(RealizationKind::Model) {
+                    RealizationKind::Model => {
+                        refuse("tau", self.tau.is_some())?;
+                        Realization::Model
+                    }
+                    RealizationKind::Measured => {
+                        Realization::measured(self.tau.unwrap_or(Self::TAU))?
+                    }
+                };
+                Ok(AnyController::PiRrcf(PiRrcf::new(
+                    PiGains::from_slice(gains)?,
+                    realization,
+                    model,
+                )))
+            }
+            ControllerKind::Pid => {
+                refuse("switching", self.switching.is_some())?;
+                refuse("boundary_layer", self.boundary_layer.is_some())?;
+                refuse("realization", self.realization.is_some())?;
+                refuse("tau", self.tau.is_some())?;
+                let tau_d = self.derivative_filter.unwrap_or(Pid::DERIVATIVE_FILTER);
+                check_time_constant("derivative_filter", tau_d)?;
+                Ok(AnyController::Pid(
+                    Pid::new(PidGains::from_slice(gains)?).with_derivative_filter(tau_d)?,
+                ))
+            }
+        }
+    }
+}
+
+/// A whole experiment: the controller's nominal model, the true plant's deviation from it,
+/// the time grid, the reference, the disturbance and the controller.
+///
+/// Load one with [`Scenario::load`] or [`Scenario::from_toml_str`]; [`Scenario::paper`] is
+/// `scenarios/paper.toml`, embedded. The fields are public for editing after loading.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    /// Table 1 as the controller's model knows it (nominal).
+    pub plant: Parameters,
+    /// How the simulated plant differs from the model.
+    pub uncertainty: Uncertainty,
+    /// The time grid.
+    pub simulation: SimulationConfig,
+    /// r(t).
+    pub reference: Waveform,
+    /// d(t), used only when [`Scenario::disturbed`] is set.
+    pub disturbance: Waveform,
+    /// Whether the run applies [`Scenario::disturbance`] (Figs. 12–13) or d = 0 (nominal).
+    pub disturbed: bool,
+    /// The controller.
+    pub controller: ControllerConfig,
+}
+
+/// The embedded `scenarios/paper.toml`.
+const PAPER_TOML: &str = include_str!("../scenarios/paper.toml");
+
+impl Scenario {
+    /// The paper's scenario (SPEC §4): Table 1, no uncertainty, Ts = 1 ms, 50 s, one RK4
+    /// step per period, the step reference, the disturbance of Figs. 12–13 switched off,
+    /// ISMC-RRCF with the paper's gains, sat, Δ = 0.05.
+    #[must_use]
+    #[allow(clippy::missing_panics_doc)]
+    pub fn paper() -> Self {
+        // A test checks that the embedded file parses.
+        #[allow(clippy::expect_used)]
+        Self::from_toml_str(PAPER_TOML, "<paper.toml>").expect("the embedded paper.toml is valid")
+    }
+
+    /// The text of the embedded `scenarios/paper.toml`.
+    #[must_use]
+    pub fn paper_toml() -> &'static str {
+        PAPER_TOML
+    }
+
+    /// Reads a scenario file.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Io`] if it cannot be read, otherwise as [`Scenario::from_toml_str`].
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+            path: name.clone(),
+            message: e.to_string(),
+        })?;
+        Self::from_toml_str(&text, &name)
+    }
+
+    /// Parses a scenario. Unknown keys, wrong types and missing fields are errors that name
+    /// the key, its line and its column.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Toml`] for a file that does not match the schema; the validation
+    /// errors of the parts (waveforms, grid, uncertainty).
+    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self, ScenarioError> {
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| ScenarioError::Toml {
+            source_name: source_name.to_owned(),
+            message: located(text, e.span().map(|s| s.start), e.message()),
+        })?;
+        let located_name =
+            |span: std::ops::Range<usize>, name: &str, what: &str| ScenarioError::Toml {
+                source_name: source_name.to_owned(),
+                message: located(
+                    text,
+                    Some(span.start),
+                    &format!(
+                        "unknown {what} `{name}`; the names are those of ipmc_plant::Parameters"
+                    ),
+                ),
+            };
+        let mut plant = Parameters::default();
+        for (name, value) in &file.plant {
+            let field = plant
+                .field_mut(name)
+                .map_err(|_| located_name(value.span(), name, "plant parameter"))?;
+            *field = *value.get_ref();
+        }
+        let mut relative = BTreeMap::new();
+        for (name, value) in file.uncertainty.relative {
+            if Parameters::default().field_mut(&name).is_err() {
+                return Err(located_name(value.span(), &name, "uncertain parameter"));
+            }
+            relative.insert(name, value.into_inner());
+        }
+        let scenario = Self {
+            plant,
+            uncertainty: Uncertainty {
+                output: file.uncertainty.output,
+                relative,
+            },
+            simulation: file.simulation,
+            reference: file.reference,
+            disturbance: file.disturbance,
+            disturbed: file.disturbed,
+            controller: file.controller,
+        };
+        scenario.validate()?;
+        Ok(scenario)
+    }
+
+    /// Checks every part: the model's parameters, the uncertainty, the grid, the waveforms
+    /// and the controller.
+    ///
+    /// # Errors
+    /// The first invalid part's error.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let model = self.model()?;
+        self.uncertainty.true_plant(&self.plant)?;
+        self.simulation.periods()?;
+        self.reference.validate()?;
+        self.disturbance.validate()?;
+        self.controller.build(model)?;
+        Ok(())
+    }
+
+    /// The controller's nominal model.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Plant`] if a parameter is not positive and finite.
+    pub fn model(&self) -> Result<Plant, ScenarioError> {
+        Ok(Plant::new(self.plant)?)
+    }
+
+    /// The closed loop: the true plant, r(t), d(t) (zero unless `disturbed`) and the grid.
+    ///
+    /// # Errors
+    /// As [`Scenario::validate`] for the parts it uses.
+    pub fn closed_loop(&self) -> Result<ClosedLoop<Waveform, Waveform>, ScenarioError> {
+        let plant: TruePlant = self.uncertainty.true_plant(&self.plant)?;
+        self.reference.validate()?;
+        let disturbance = if self.disturbed {
+            self.disturbance.validate()?;
+            self.disturbance.clone()
+        } else {
+            Waveform::default()
+        };
+        ClosedLoop::new(plant, self.reference.clone(), disturbance, self.simulation)
+    }
+
+    /// The scenario's closed loop and controller, ready to evaluate gains cheaply.
+    ///
+    /// # Errors
+    /// As [`Scenario::validate`].
+    pub fn evaluator(&self) -> Result<Evaluator, ScenarioError> {
+        self.validate()?;
+        Ok(Evaluator {
+            closed_loop: self.closed_loop()?,
+            controller: self.controller.clone(),
+            model: self.model()?,
+        })
+    }
+}
+
+/// Gains → [`Run`] on a fixed scenario: the tuning fitness. Build it once with
+/// [`Scenario::evaluator`]; [`Evaluator::evaluate`] takes `&self` (share it across threads),
+/// records nothing and allocates nothing unless the scenario has disturbance onsets.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluator {
+    closed_loop: ClosedLoop<Waveform, Waveform>,
+    controller: ControllerConfig,
+    model: Plant,
+}
+
+impl Evaluator {
+    /// Runs the scenario's controller kind and options with `gains`, stopping early if the
+    /// cutoff's criterion exceeds its limit.
+    ///
+    /// # Errors
+    /// Invalid gains (as [`ControllerConfig::build`]).
+    pub fn evaluate(&self, gains: &[f64], cutoff: Option<Cutoff>) -> Result<Run, ScenarioError> {
+        let mut controller = self.controller.build_with_gains(gains, self.model)?;
+        Ok(self.closed_loop.evaluate(&mut controller, cutoff))
+    }
+
+    /// The closed loop.
+    #[must_use]
+    pub fn closed_loop(&self) -> &ClosedLoop<Waveform, Waveform> {
+        &self.closed_loop
+    }
+}
+
+/// `line L, column C: message` from a byte offset into the text.
+fn located(text: &str, offset: Option<usize>, message: &str) -> String {
+    let Some(offset) = offset.filter(|&o| o <= text.len()) else {
+        return message.to_owned();
+    };
+    let before = text.get(..offset).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let column = before.get(line_start..).map_or(0, |s| s.chars().count()) + 1;
+    let source_line = text
+        .get(line_start..)
+        .and_then(|rest| rest.lines().next())
+        .unwrap_or("")
+        .trim();
+    format!("line {line}, column {column} (`{source_line}`): {message}")
+}
+
+/// The file's shape; converted into a [`Scenario`] after parsing.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    #[serde(default)]
+    disturbed: bool,
+    #[serde(default)]
+    plant: BTreeMap<String, Spanned<f64>>,
+    #[serde(default)]
+    uncertainty: UncertaintyFile,
+    simulation: SimulationConfig,
+    reference: Waveform,
+    #[serde(default)]
+    disturbance: Waveform,
+    controller: ControllerConfig,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct UncertaintyFile {
+    #[serde(default)]
+    output: f64,
+    #[serde(default)]
+    relative: BTreeMap<String, Spanned<f64>>,
+}

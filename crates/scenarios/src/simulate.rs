@@ -1,0 +1,544 @@
+//! The sampled-data closed loop of SPEC §4: a digital controller with zero-order hold at Ts,
+//! the plant integrated by classical RK4, the tracking metrics and early abandon.
+
+use ipmc_plant::PlantError;
+use ismc::IsmcError;
+use serde::{Deserialize, Serialize};
+
+use crate::{Controller, Observation, ScenarioError, Signal, TruePlant};
+
+/// The simulation's time grid.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationConfig {
+    /// The control period Ts \[s\] (SPEC §4: 1 ms).
+    pub ts: f64,
+    /// The horizon \[s\]; the run has N = round(horizon/Ts) control periods k = 0 … N−1.
+    pub horizon: f64,
+    /// RK4 steps per control period (SPEC §4: 1).
+    #[serde(default = "one")]
+    pub substeps: u32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+impl Default for SimulationConfig {
+    /// The paper's grid: Ts = 1 ms, 50 s, one RK4 step per period.
+    fn default() -> Self {
+        Self {
+            ts: 1e-3,
+            horizon: 50.0,
+            substeps: 1,
+        }
+    }
+}
+
+impl SimulationConfig {
+    /// The largest number of control periods a run may have (2³²).
+    pub const MAX_PERIODS: f64 = 4_294_967_296.0;
+
+    /// Checks the grid and returns the number of control periods N = round(horizon/Ts).
+    ///
+    /// # Errors
+    /// [`ScenarioError::InvalidPeriod`], [`ScenarioError::InvalidHorizon`] (also when N would
+    /// be 0 or above [`SimulationConfig::MAX_PERIODS`]), [`ScenarioError::InvalidSubsteps`].
+    pub fn periods(&self) -> Result<usize, ScenarioError> {
+        if !(self.ts.is_finite() && self.ts > 0.0) {
+            return Err(ScenarioError::InvalidPeriod(self.ts));
+        }
+        if self.substeps == 0 {
+            return Err(ScenarioError::InvalidSubsteps(self.substeps));
+        }
+        let n = (self.horizon / self.ts).round();
+        if !(self.horizon.is_finite()
+            && self.horizon > 0.0
+            && (1.0..=Self::MAX_PERIODS).contains(&n))
+        {
+            return Err(ScenarioError::InvalidHorizon(self.horizon));
+        }
+        // n is an integer in [1, 2³²] here, so the conversion is exact.
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        Ok(n as usize)
+    }
+}
+
+/// The integral cost an early stop watches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Criterion {
+    /// Σ e_k²·Ts.
+    Ise,
+    /// Σ |e_k|·Ts.
+    Iae,
+    /// Σ t_k·|e_k|·Ts.
+    Itae,
+    /// Σ t_k·e_k²·Ts.
+    Itse,
+}
+
+/// Stop a run as soon as the partial cost of `criterion` exceeds `limit`.
+///
+/// All four criteria are sums of non-negative terms, so the partial cost is a lower bound on
+/// the full run's: a tuner passing a particle's personal best loses nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cutoff {
+    criterion: Criterion,
+    limit: f64,
+}
+
+impl Cutoff {
+    /// A validated cutoff.
+    ///
+    /// # Errors
+    /// [`ScenarioError::InvalidCutoff`] if `limit` is NaN or negative (+∞ never stops).
+    pub fn new(criterion: Criterion, limit: f64) -> Result<Self, ScenarioError> {
+        if limit.is_nan() || limit < 0.0 {
+            return Err(ScenarioError::InvalidCutoff(limit));
+        }
+        Ok(Self { criterion, limit })
+    }
+
+    /// The watched criterion.
+    #[must_use]
+    pub fn criterion(&self) -> Criterion {
+        self.criterion
+    }
+
+    /// The limit.
+    #[must_use]
+    pub fn limit(&self) -> f64 {
+        self.limit
+    }
+}
+
+/// Why a run diverged.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Divergence {
+    /// The plant state (after a sub-step or at an RK4 stage) left the domain x ≥ 0 or is not
+    /// finite.
+    #[error(transparent)]
+    State(PlantError),
+    /// The controller produced a non-finite input.
+    #[error("control input u = {u} is not finite")]
+    Control {
+        /// The offending input.
+        u: f64,
+    },
+    /// The reference returned a non-finite value.
+    #[error("reference r = {value} is not finite")]
+    Reference {
+        /// The offending value.
+        value: f64,
+    },
+    /// The disturbance returned a non-finite value.
+    #[error("disturbance d = {value} is not finite")]
+    Disturbance {
+        /// The offending value.
+        value: f64,
+    },
+    /// The ISMC law could not be evaluated.
+    #[error(transparent)]
+    Controller(IsmcError),
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Outcome {
+    /// All N control periods were simulated.
+    Completed,
+    /// The run stopped at time `t` \[s\] because of `reason`. Nothing is clamped: the metrics
+    /// cover the periods simulated before.
+    Diverged {
+        /// When: t_k for a reference or control failure, the end of the RK4 sub-step for a
+        /// state failure.
+        t: f64,
+        /// Why.
+        reason: Divergence,
+    },
+    /// The early-stop [`Cutoff`] fired at control period t_k = `t`.
+    Abandoned {
+        /// t_k of the period whose error pushed the cost over the limit.
+        t: f64,
+        /// The partial cost, a lower bound on the full run's.
+        lower_bound: f64,
+    },
+}
+
+impl Outcome {
+    /// Whether the run simulated all periods.
+    #[must_use]
+    pub fn is_completed(&self) -> bool {
+        matches!(self, Self::Completed)
+    }
+}
+
+/// The peak tracking error after one disturbance onset.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DisturbancePeak {
+    /// The onset time \[s\].
+    pub onset: f64,
+    /// max |e_k| over onset ≤ t_k ≤ onset + [`ONSET_WINDOW`].
+    pub peak_error: f64,
+}
+
+/// The window after a disturbance onset over which [`DisturbancePeak`] looks, 2 s.
+pub const ONSET_WINDOW: f64 = 2.0;
+
+/// Tracking and effort metrics of a run, over the control periods simulated (SPEC §4).
+///
+/// With e_k = y_k − r(t_k): ISE = Ts·Σe_k², IAE = Ts·Σ|e_k|, ITAE = Ts·Σt_k|e_k|,
+/// ITSE = Ts·Σt_k·e_k².
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Integral of the squared error.
+    pub ise: f64,
+    /// Integral of the absolute error.
+    pub iae: f64,
+    /// Integral of time times the absolute error.
+    pub itae: f64,
+    /// Integral of time times the squared error.
+    pub itse: f64,
+    /// Σ_{k≥1} |u_k − u_{k−1}|, the control's total variation (chattering index) \[V\].
+    pub control_variation: f64,
+    /// max_k |u_k| \[V\].
+    pub peak_control: f64,
+    /// The peak |e| after each disturbance onset (empty without a disturbance).
+    pub disturbance_peaks: Vec<DisturbancePeak>,
+    /// How many control periods were simulated.
+    pub periods: usize,
+}
+
+impl Metrics {
+    /// The value of one criterion.
+    #[must_use]
+    pub fn get(&self, criterion: Criterion) -> f64 {
+        match criterion {
+            Criterion::Ise => self.ise,
+            Criterion::Iae => self.iae,
+            Criterion::Itae => self.itae,
+            Criterion::Itse => self.itse,
+        }
+    }
+}
+
+/// A run's outcome and its metrics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// The metrics over the periods simulated.
+    pub metrics: Metrics,
+}
+
+/// One control period of a trajectory.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// t_k \[s\].
+    pub t: f64,
+    /// r(t_k).
+    pub reference: f64,
+    /// The measured y_k.
+    pub output: f64,
+    /// u_k, held over \[t_k, t_{k+1}).
+    pub input: f64,
+    /// e_k = y_k − r(t_k).
+    pub error: f64,
+    /// s_k, for controllers that have a sliding variable.
+    pub surface: Option<f64>,
+    /// The plant state x_k.
+    pub state: f64,
+}
+
+/// Receives one [`Sample`] per control period. `()` records nothing (the metrics-only fast
+/// path); `Vec<Sample>` keeps the trajectory, reserved once before the loop.
+pub trait Recorder {
+    /// Called once before the loop with the number of periods.
+    fn reserve(&mut self, _periods: usize) {}
+    /// Called once per control period.
+    fn record(&mut self, sample: &Sample);
+}
+
+impl Recorder for () {
+    #[inline]
+    fn record(&mut self, _sample: &Sample) {}
+}
+
+impl Recorder for Vec<Sample> {
+    fn reserve(&mut self, periods: usize) {
+        Vec::reserve(self, periods);
+    }
+
+    #[inline]
+    fn record(&mut self, sample: &Sample) {
+        self.push(*sample);
+    }
+}
+
+/// The first time |s| enters the band |s| ≤ `band` and stays there for every later sample
+/// with t_k < `until` (the Fig. 13 convergence time, compared with the Eq. 9 bound).
+///
+/// `None` if the last sample before `until` is outside the band, or the samples carry no s.
+#[must_use]
+pub fn convergence_time(samples: &[Sample], band: f64, until: f64) -> Option<f64> {
+    let window = samples.partition_point(|s| s.t < until);
+    let window = samples.get(..window)?;
+    let last_outside = window
+        .iter()
+        .rposition(|s| s.surface.is_none_or(|v| v.abs() > band || v.is_nan()));
+    match last_outside {
+        None => window.first().map(|s| s.t),
+        Some(i) => window.get(i + 1).map(|s| s.t),
+    }
+}
+
+/// The closed loop of SPEC §4: a true plant, a reference, a disturbance and a time grid,
+/// ready to run any [`Controller`] any number of times (`&self`: share it across threads).
+///
+/// Per control period k, with t_k = k·Ts and x_0 = 0: y_k = measured output, the controller
+/// gives u_k (and s_k), u_k is held over the period while the plant takes `substeps` RK4
+/// steps of h = Ts/substeps with d evaluated at t, t + h/2, t + h/2, t + h.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosedLoop<R, D> {
+    plant: TruePlant,
+    reference: R,
+    disturbance: D,
+    config: SimulationConfig,
+    periods: usize,
+    onsets: Vec<f64>,
+}
+
+impl<R: Signal, D: Signal> ClosedLoop<R, D> {
+    /// Validates the grid and assembles the loop.
+    ///
+    /// # Errors
+    /// As [`SimulationConfig::periods`].
+    pub fn new(
+        plant: TruePlant,
+        reference: R,
+        disturbance: D,
+        config: SimulationConfig,
+    ) -> Result<Self, ScenarioError> {
+        let periods = config.periods()?;
+        let onsets = disturbance.onsets();
+        Ok(Self {
+            plant,
+            reference,
+            disturbance,
+            config,
+            periods,
+            onsets,
+        })
+    }
+
+    /// The time grid.
+    #[must_use]
+    pub fn config(&self) -> &SimulationConfig {
+        &self.config
+    }
+
+    /// N, the number of control periods.
+    #[must_use]
+    pub fn periods(&self) -> usize {
+        self.periods
+    }
+
+    /// The true plant.
+    #[must_use]
+    pub fn plant(&self) -> &TruePlant {
+        &self.plant
+    }
+
+    /// Runs `controller` (reset first) and returns its metrics only: the fitness path.
+    pub fn evaluate<C: Controller>(&self, controller: &mut C, cutoff: Option<Cutoff>) -> Run {
+        self.run(controller, cutoff, &mut ())
+    }
+
+    /// Runs `controller` (reset first), handing every period's [`Sample`] to `recorder`.
+    pub fn run<C: Controller, Rec: Recorder>(
+        &self,
+        controller: &mut C,
+        cutoff: Option<Cutoff>,
+        recorder: &mut Rec,
+    ) -> Run {
+        let ts = self.config.ts;
+        let substeps = self.config.substeps;
+        let h = ts / f64::from(substeps);
+        let mut acc = Accumulator::new(&self.onsets);
+        controller.reset(ts);
+        recorder.reserve(self.periods);
+        let mut x = 0.0;
+        let outcome = 'run: {
+            for k in 0..self.periods {
+                #[allow(clippy::cast_precision_loss)] // k < 2³²
+                let t = k as f64 * ts;
+                let r = self.reference.value(t);
+                if !r.is_finite() {
+                    break 'run diverged(t, Divergence::Reference { value: r });
+                }
+                let y = self.plant.measure(x);
+                let e = y - r;
+                let obs = Observation {
+                    t,
+                    reference: r,
+                    output: y,
+                    state: x,
+                };
+                let action = match controller.control(&obs) {
+                    Ok(action) => action,
+                    Err(reason) => break 'run diverged(t, reason),
+                };
+                let u = action.u;
+                if !u.is_finite() {
+                    break 'run diverged(t, Divergence::Control { u });
+                }
+                recorder.record(&Sample {
+                    t,
+                    reference: r,
+                    output: y,
+                    input: u,
+                    error: e,
+                    surface: action.surface,
+                    state: x,
+                });
+                acc.add(t, e, u);
+                if let Some(cutoff) = cutoff {
+                    let partial = acc.partial(cutoff.criterion) * ts;
+                    if partial > cutoff.limit {
+                        break 'run Outcome::Abandoned {
+                            t,
+                            lower_bound: partial,
+                        };
+                    }
+                }
+                for j in 0..substeps {
+                    let t0 = t + f64::from(j) * h;
+                    x = match self.rk4(x, u, t0, h) {
+                        Ok(x) => x,
+                        Err(reason) => break 'run diverged(t0 + h, reason),
+                    };
+                }
+            }
+            Outcome::Completed
+        };
+        Run {
+            outcome,
+            metrics: acc.finish(ts),
+        }
+    }
+
+    /// One classical RK4 step of ẋ = K(x)(a·u − x) + d(t) with u held, every stage state
+    /// checked against the domain.
+    #[inline]
+    fn rk4(&self, x: f64, u: f64, t: f64, h: f64) -> Result<f64, Divergence> {
+        let plant = self.plant.plant();
+        let half = 0.5 * h;
+        let d1 = self.disturbance.value(t);
+        let d2 = self.disturbance.value(t + half);
+        let d4 = self.disturbance.value(t + h);
+        for value in [d1, d2, d4] {
+            if !value.is_finite() {
+                return Err(Divergence::Disturbance { value });
+            }
+        }
+        let check = |x: f64| plant.check_state(x).map_err(Divergence::State);
+        let k1 = plant.rhs(x, u, d1);
+        let x2 = x + half * k1;
+        check(x2)?;
+        let k2 = plant.rhs(x2, u, d2);
+        let x3 = x + half * k2;
+        check(x3)?;
+        let k3 = plant.rhs(x3, u, d2);
+        let x4 = x + h * k3;
+        check(x4)?;
+        let k4 = plant.rhs(x4, u, d4);
+        let next = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        check(next)?;
+        Ok(next)
+    }
+}
+
+fn diverged(t: f64, reason: Divergence) -> Outcome {
+    Outcome::Diverged { t, reason }
+}
+
+/// Running sums of the metrics (multiplied by Ts once, at the end).
+struct Accumulator {
+    e2: f64,
+    abs_e: f64,
+    t_abs_e: f64,
+    t_e2: f64,
+    variation: f64,
+    peak_u: f64,
+    previous_u: Option<f64>,
+    peaks: Vec<DisturbancePeak>,
+    periods: usize,
+}
+
+impl Accumulator {
+    fn new(onsets: &[f64]) -> Self {
+        Self {
+            e2: 0.0,
+            abs_e: 0.0,
+            t_abs_e: 0.0,
+            t_e2: 0.0,
+            variation: 0.0,
+            peak_u: 0.0,
+            previous_u: None,
+            peaks: onsets
+                .iter()
+                .map(|&onset| DisturbancePeak {
+                    onset,
+                    peak_error: 0.0,
+                })
+                .collect(),
+            periods: 0,
+        }
+    }
+
+    #[inline]
+    fn add(&mut self, t: f64, e: f64, u: f64) {
+        let (e2, abs_e) = (e * e, e.abs());
+        self.e2 += e2;
+        self.abs_e += abs_e;
+        self.t_abs_e += t * abs_e;
+        self.t_e2 += t * e2;
+        if let Some(previous) = self.previous_u {
+            self.variation += (u - previous).abs();
+        }
+        self.previous_u = Some(u);
+        self.peak_u = self.peak_u.max(u.abs());
+        for peak in &mut self.peaks {
+            if t >= peak.onset && t <= peak.onset + ONSET_WINDOW {
+                peak.peak_error = peak.peak_error.max(abs_e);
+            }
+        }
+        self.periods += 1;
+    }
+
+    #[inline]
+    fn partial(&self, criterion: Criterion) -> f64 {
+        match criterion {
+            Criterion::Ise => self.e2,
+            Criterion::Iae => self.abs_e,
+            Criterion::Itae => self.t_abs_e,
+            Criterion::Itse => self.t_e2,
+        }
+    }
+
+    fn finish(self, ts: f64) -> Metrics {
+        Metrics {
+            ise: self.e2 * ts,
+            iae: self.abs_e * ts,
+            itae: self.t_abs_e * ts,
+            itse: self.t_e2 * ts,
+            control_variation: self.variation,
+            peak_control: self.peak_u,
+            disturbance_peaks: self.peaks,
+            periods: self.periods,
+        }
+    }
+}
