@@ -440,3 +440,163 @@ struct UncertaintyFile {
     #[serde(default)]
     relative: BTreeMap<String, Spanned<f64>>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with(find: &str, replace: &str) -> String {
+        let text = Scenario::paper_toml();
+        assert!(text.contains(find), "paper.toml has no `{find}`");
+        text.replacen(find, replace, 1)
+    }
+
+    fn toml_error(text: &str) -> String {
+        match Scenario::from_toml_str(text, "test.toml") {
+            Err(ScenarioError::Toml {
+                source_name,
+                message,
+            }) => {
+                assert_eq!(source_name, "test.toml");
+                assert!(!message.contains('\n'), "one line: {message}");
+                message
+            }
+            other => panic!("expected a TOML error, got {other:?}"),
+        }
+    }
+
+    fn line_of(text: &str, needle: &str) -> usize {
+        text.lines().position(|l| l.contains(needle)).unwrap() + 1
+    }
+
+    #[test]
+    fn paper_toml_is_the_pinned_scenario() {
+        let sc = Scenario::paper();
+        assert_eq!(sc.plant, Parameters::default());
+        assert_eq!(sc.uncertainty, Uncertainty::default());
+        assert_eq!(sc.simulation, SimulationConfig::default());
+        assert_eq!(sc.reference, Waveform::paper_reference());
+        assert_eq!(sc.disturbance, Waveform::paper_disturbance());
+        assert!(!sc.disturbed);
+        let mut expected = ControllerConfig::paper();
+        expected.switching = Some(SwitchingKind::Sat);
+        expected.boundary_layer = Some(0.05);
+        assert_eq!(sc.controller, expected);
+    }
+
+    #[test]
+    fn unknown_key_names_key_and_line() {
+        let text = with("substeps = 1 ", "substep = 1 ");
+        let msg = toml_error(&text);
+        let line = line_of(&text, "substep = 1");
+        assert!(msg.starts_with(&format!("line {line}, column 1 ")), "{msg}");
+        assert!(msg.contains("unknown field `substep`"), "{msg}");
+    }
+
+    #[test]
+    fn wrong_type_names_key_and_line() {
+        let text = with("ts = 0.001", "ts = \"fast\"");
+        let msg = toml_error(&text);
+        let line = line_of(&text, "ts = \"fast\"");
+        assert!(msg.starts_with(&format!("line {line}, ")), "{msg}");
+        assert!(msg.contains("`ts = \"fast\""), "{msg}");
+        assert!(msg.contains("invalid type"), "{msg}");
+    }
+
+    #[test]
+    fn missing_field_is_named() {
+        let text = with("kind = \"ismc-rrcf\"", "");
+        let msg = toml_error(&text);
+        assert!(msg.contains("missing field `kind`"), "{msg}");
+        assert!(
+            msg.starts_with(&format!("line {}, ", line_of(&text, "[controller]"))),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn unknown_plant_or_uncertain_parameter_names_key_and_line() {
+        let text = with("width = 0.01", "widht = 0.01");
+        let msg = toml_error(&text);
+        assert!(
+            msg.starts_with(&format!("line {}, ", line_of(&text, "widht"))),
+            "{msg}"
+        );
+        assert!(msg.contains("unknown plant parameter `widht`"), "{msg}");
+        let text = with(
+            "[uncertainty.relative]",
+            "[uncertainty.relative]\nyoung = 0.1",
+        );
+        let msg = toml_error(&text);
+        assert!(
+            msg.starts_with(&format!("line {}, ", line_of(&text, "young = 0.1"))),
+            "{msg}"
+        );
+        assert!(msg.contains("`young`"), "{msg}");
+    }
+
+    #[test]
+    fn syntax_error_has_a_line() {
+        let msg = toml_error("disturbed = \n");
+        assert!(msg.starts_with("line 1, "), "{msg}");
+    }
+
+    #[test]
+    fn semantic_errors_after_parsing() {
+        let text = with("ts = 0.001", "ts = -0.001");
+        assert_eq!(
+            Scenario::from_toml_str(&text, "t"),
+            Err(ScenarioError::InvalidPeriod(-0.001))
+        );
+        let text = with("switching = \"sat\"", "switching = \"sign\"");
+        assert_eq!(
+            Scenario::from_toml_str(&text, "t"),
+            Err(ScenarioError::NotApplicable {
+                option: "boundary_layer",
+                controller: "ismc-rrcf"
+            })
+        );
+        let text = with(
+            "[uncertainty.relative]",
+            "[uncertainty.relative]\nwidth = -2.0",
+        );
+        assert!(matches!(
+            Scenario::from_toml_str(&text, "t"),
+            Err(ScenarioError::InvalidUncertainty { .. })
+        ));
+        assert!(matches!(
+            Scenario::load(Path::new("/nonexistent/scenario.toml")),
+            Err(ScenarioError::Io { .. })
+        ));
+    }
+
+    #[test]
+    fn controller_options_are_checked() {
+        let model = Plant::default();
+        let mut pid = ControllerConfig::new(ControllerKind::Pid, vec![1.0, 2.0, 3.0]);
+        assert!(matches!(pid.build(model), Ok(AnyController::Pid(_))));
+        pid.tau = Some(0.1);
+        assert_eq!(
+            pid.build(model),
+            Err(ScenarioError::NotApplicable {
+                option: "tau",
+                controller: "pid"
+            })
+        );
+        let mut pi = ControllerConfig::new(ControllerKind::PiRrcf, vec![1.0, 2.0]);
+        pi.tau = Some(0.1);
+        assert!(
+            pi.build(model).is_err(),
+            "tau needs the measured realization"
+        );
+        pi.realization = Some(RealizationKind::Measured);
+        assert!(matches!(pi.build(model), Ok(AnyController::PiRrcf(_))));
+        let mut ismc = ControllerConfig::paper();
+        ismc.boundary_layer = Some(0.0);
+        assert!(matches!(ismc.build(model), Err(ScenarioError::Ismc(_))));
+        assert!(matches!(
+            ControllerConfig::paper().build_with_gains(&[1.0; 4], model),
+            Err(ScenarioError::Ismc(ismc::IsmcError::WrongGainCount { .. }))
+        ));
+    }
+}

@@ -542,3 +542,233 @@ impl Accumulator {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Action, Waveform};
+    use approx::assert_relative_eq;
+    use ipmc_plant::Plant;
+
+    /// A controller that plays back a fixed input (0 after the list).
+    struct Playback(Vec<f64>, usize);
+
+    impl Controller for Playback {
+        fn reset(&mut self, _ts: f64) {
+            self.1 = 0;
+        }
+        fn control(&mut self, _obs: &Observation) -> Result<Action, Divergence> {
+            let u = self.0.get(self.1).copied().unwrap_or(0.0);
+            self.1 += 1;
+            Ok(Action { u, surface: None })
+        }
+    }
+
+    struct Constant(f64);
+
+    impl Signal for Constant {
+        fn value(&self, _t: f64) -> f64 {
+            self.0
+        }
+    }
+
+    fn grid(ts: f64, horizon: f64) -> SimulationConfig {
+        SimulationConfig {
+            ts,
+            horizon,
+            substeps: 1,
+        }
+    }
+
+    fn plant() -> TruePlant {
+        TruePlant::exact(Plant::default())
+    }
+
+    #[test]
+    fn config_validation() {
+        assert_eq!(SimulationConfig::default().periods(), Ok(50_000));
+        assert_eq!(grid(1e-3, 0.0105).periods(), Ok(11));
+        for ts in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+            assert!(matches!(
+                grid(ts, 1.0).periods(),
+                Err(ScenarioError::InvalidPeriod(_))
+            ));
+        }
+        for horizon in [0.0, -1.0, f64::NAN, f64::INFINITY, 4e-4, 1e9] {
+            assert!(matches!(
+                grid(1e-3, horizon).periods(),
+                Err(ScenarioError::InvalidHorizon(_))
+            ));
+        }
+        let zero = SimulationConfig {
+            substeps: 0,
+            ..SimulationConfig::default()
+        };
+        assert_eq!(zero.periods(), Err(ScenarioError::InvalidSubsteps(0)));
+        assert!(ClosedLoop::new(plant(), Constant(0.0), Constant(0.0), zero).is_err());
+        assert!(Cutoff::new(Criterion::Ise, f64::NAN).is_err());
+        assert!(Cutoff::new(Criterion::Ise, -1.0).is_err());
+    }
+
+    #[test]
+    fn metrics_of_a_short_run_by_hand() {
+        // u = 0 from x = 0 keeps x = 0 exactly, so y = 0 and e_k = −r = −0.2 for
+        // t_k = 0, 0.1, 0.2.
+        let cl = ClosedLoop::new(plant(), Constant(0.2), Constant(0.0), grid(0.1, 0.3)).unwrap();
+        let mut rec = Vec::new();
+        let run = cl.run(&mut Playback(vec![], 0), None, &mut rec);
+        assert_eq!(run.outcome, Outcome::Completed);
+        let m = &run.metrics;
+        assert_eq!(m.periods, 3);
+        assert_relative_eq!(m.ise, 3.0 * 0.04 * 0.1, max_relative = 1e-14);
+        assert_relative_eq!(m.iae, 3.0 * 0.2 * 0.1, max_relative = 1e-14);
+        assert_relative_eq!(m.itae, 0.1 * 0.2 * (0.1 + 0.2), max_relative = 1e-14);
+        assert_relative_eq!(m.itse, 0.1 * 0.04 * (0.1 + 0.2), max_relative = 1e-14);
+        assert_eq!(m.control_variation, 0.0);
+        assert_eq!(rec.len(), 3);
+        assert!(rec.iter().all(|s| s.state == 0.0 && s.error == -0.2));
+        assert!(m.disturbance_peaks.is_empty());
+    }
+
+    #[test]
+    fn accumulator_by_hand() {
+        let mut acc = Accumulator::new(&[1.0]);
+        for (t, e, u) in [
+            (0.0, 0.5, 1.0),
+            (1.0, -0.25, -2.0),
+            (2.0, 0.1, 0.5),
+            (3.5, 1.0, 0.5),
+        ] {
+            acc.add(t, e, u);
+        }
+        let m = acc.finish(0.5);
+        assert_relative_eq!(m.ise, 0.5 * (0.25 + 0.0625 + 0.01 + 1.0));
+        assert_relative_eq!(m.iae, 0.5 * (0.5 + 0.25 + 0.1 + 1.0));
+        assert_relative_eq!(m.itae, 0.5 * (0.25 + 0.2 + 3.5));
+        assert_relative_eq!(m.itse, 0.5 * (0.0625 + 0.02 + 3.5));
+        // |−2 − 1| + |0.5 + 2| + 0.
+        assert_relative_eq!(m.control_variation, 5.5);
+        assert_eq!(m.peak_control, 2.0);
+        // Onset 1 s: t = 1 and t = 2 are inside [1, 3], t = 3.5 is not.
+        assert_eq!(
+            m.disturbance_peaks,
+            vec![DisturbancePeak {
+                onset: 1.0,
+                peak_error: 0.25
+            }]
+        );
+        assert_eq!(m.periods, 4);
+    }
+
+    #[test]
+    fn non_finite_signals_and_inputs_diverge_with_a_reason() {
+        let g = grid(1e-3, 0.01);
+        let run = ClosedLoop::new(plant(), Constant(f64::NAN), Constant(0.0), g)
+            .unwrap()
+            .evaluate(&mut Playback(vec![], 0), None);
+        assert!(matches!(
+            run.outcome,
+            Outcome::Diverged {
+                t: 0.0,
+                reason: Divergence::Reference { .. }
+            }
+        ));
+        let run = ClosedLoop::new(plant(), Constant(0.2), Constant(f64::INFINITY), g)
+            .unwrap()
+            .evaluate(&mut Playback(vec![], 0), None);
+        assert!(matches!(
+            run.outcome,
+            Outcome::Diverged {
+                reason: Divergence::Disturbance { .. },
+                ..
+            }
+        ));
+        let cl = ClosedLoop::new(plant(), Constant(0.2), Constant(0.0), g).unwrap();
+        let run = cl.evaluate(&mut Playback(vec![1.0, f64::NAN], 0), None);
+        assert_eq!(run.metrics.periods, 1);
+        match run.outcome {
+            Outcome::Diverged {
+                t,
+                reason: Divergence::Control { u },
+            } => {
+                assert_eq!(t, 1e-3);
+                assert!(u.is_nan());
+            }
+            other => panic!("expected a control divergence, got {other:?}"),
+        }
+        // A large negative input drives x below 0 within the first period: reported, not
+        // clamped.
+        let run = cl.evaluate(&mut Playback(vec![1.0, -1e3], 0), None);
+        match run.outcome {
+            Outcome::Diverged {
+                t,
+                reason: Divergence::State(e),
+            } => {
+                assert_relative_eq!(t, 2e-3);
+                assert!(e.to_string().contains("outside the model's domain"));
+            }
+            other => panic!("expected a state divergence, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn cutoff_abandons_with_a_lower_bound() {
+        let cl = ClosedLoop::new(plant(), Constant(0.2), Constant(0.0), grid(0.1, 1.0)).unwrap();
+        let full = cl.evaluate(&mut Playback(vec![], 0), None);
+        // e² = 0.04 per period: ISE after k + 1 periods is 0.004·(k + 1); over 0.01 at k = 2.
+        let cutoff = Cutoff::new(Criterion::Ise, 0.01).unwrap();
+        let run = cl.evaluate(&mut Playback(vec![], 0), Some(cutoff));
+        match run.outcome {
+            Outcome::Abandoned { t, lower_bound } => {
+                assert_relative_eq!(t, 0.2);
+                assert_relative_eq!(lower_bound, 0.012, max_relative = 1e-12);
+                assert!(lower_bound <= full.metrics.ise);
+            }
+            other => panic!("expected Abandoned, got {other:?}"),
+        }
+        assert_eq!(run.metrics.periods, 3);
+        let never = Cutoff::new(Criterion::Itae, f64::INFINITY).unwrap();
+        assert_eq!(cl.evaluate(&mut Playback(vec![], 0), Some(never)), full);
+    }
+
+    #[test]
+    fn convergence_time_is_the_last_entry_into_the_band() {
+        let sample = |t: f64, s: f64| Sample {
+            t,
+            reference: 0.0,
+            output: 0.0,
+            input: 0.0,
+            error: 0.0,
+            surface: Some(s),
+            state: 0.0,
+        };
+        let samples: Vec<Sample> = [
+            (0.0, 1.0),
+            (1.0, 0.05),
+            (2.0, 0.2),
+            (3.0, 0.05),
+            (4.0, 0.0),
+            (5.0, 3.0),
+        ]
+        .map(|(t, s)| sample(t, s))
+        .to_vec();
+        assert_eq!(convergence_time(&samples, 0.1, 5.0), Some(3.0));
+        assert_eq!(convergence_time(&samples, 0.1, 6.0), None);
+        assert_eq!(convergence_time(&samples, 10.0, 6.0), Some(0.0));
+        assert_eq!(convergence_time(&[], 0.1, 1.0), None);
+    }
+
+    #[test]
+    fn waveform_disturbance_onsets_reach_the_metrics() {
+        let cl = ClosedLoop::new(
+            plant(),
+            Waveform::paper_reference(),
+            Waveform::step(0.1, 0.005),
+            grid(1e-3, 0.01),
+        )
+        .unwrap();
+        let run = cl.evaluate(&mut Playback(vec![], 0), None);
+        assert_eq!(run.metrics.disturbance_peaks.len(), 1);
+        assert_eq!(run.metrics.disturbance_peaks[0].onset, 0.005);
+    }
+}
