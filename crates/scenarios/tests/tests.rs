@@ -1,2 +1,30 @@
 //! The `scenarios` integration tests: the paper's closed-loop results (SPEC §4 self-check,
 //! Figs. 10, 11, 13), model uncertainty, integration convergence and the command line.
+
+#![allow(clippy::unwrap_used, clippy::print_stdout)]
+
+mod cli;
+mod paper;
+mod uncertainty;
+
+use ismc::{IsmcGains, OddPower, Switching};
+use scenarios::{IsmcRrcf, Run, Sample, Scenario};
+
+/// ISMC-RRCF with the paper's gains and `switching` on a (possibly edited) scenario,
+/// recording the trajectory.
+fn ismc_run(scenario: &Scenario, switching: Switching) -> (Run, Vec<Sample>) {
+    let closed_loop = scenario.closed_loop().unwrap();
+    let mut controller = IsmcRrcf::new(
+        IsmcGains::PAPER,
+        switching,
+        OddPower::PAPER,
+        scenario.model().unwrap(),
+    );
+    let mut samples = Vec::new();
+    let run = closed_loop.run(&mut controller, None, &mut samples);
+    (run, samples)
+}
+
+fn sat(boundary_layer: f64) -> Switching {
+    Switching::saturation(boundary_layer).unwrap()
+}
