@@ -11,15 +11,19 @@ pub enum OperatorError {
     #[error("a signal needs at least one sample, got none; sample it over a non-empty time span")]
     EmptySignal,
     /// The sampling step is zero, negative or not finite.
-    #[error("the sampling step must be positive and finite, got {step}")]
+    #[error(
+        "the sampling step must be positive and finite, got {step}; \
+         pass the time between two samples (for example 0.001)"
+    )]
     InvalidStep {
         /// The offending step.
         step: f64,
     },
     /// A sample (of the values or of the derivative channel) is NaN or infinite.
     #[error(
-        "{channel} sample {index} is not finite ({value}); \
-         an operator overflowed or its input left the region where it is defined"
+        "{channel} sample {index} is not finite ({value}); signals hold finite numbers only: \
+         check the samples given, or the operator that produced them (it overflowed or its \
+         input left the region where it is defined)"
     )]
     NonFinite {
         /// `"value"` or `"derivative"`.
@@ -52,7 +56,10 @@ pub enum OperatorError {
         found: f64,
     },
     /// A sample lies outside the domain of the operator applied to it.
-    #[error("sample {index} = {value} is outside the operator's domain ({domain})")]
+    #[error(
+        "sample {index} = {value} is outside the operator's domain ({domain}); \
+         keep the input signal inside it"
+    )]
     OutOfDomain {
         /// Index of the sample.
         index: usize,
@@ -62,7 +69,7 @@ pub enum OperatorError {
         domain: &'static str,
     },
     /// A check was given no signals to evaluate.
-    #[error("{check} needs at least one signal, got none")]
+    #[error("{check} needs at least one signal, got none; pass a non-empty slice of signals")]
     NoSignals {
         /// Which check.
         check: &'static str,

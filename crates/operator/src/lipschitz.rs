@@ -112,13 +112,15 @@ impl LipschitzEstimator {
     /// Sets the number of generated pairs.
     ///
     /// # Errors
-    /// [`OperatorError::InvalidParameter`] if `pairs` is 0.
+    /// [`OperatorError::InvalidParameter`] if `pairs` is 0 or so large that the `2·pairs`
+    /// generated signals cannot be counted (more than `usize::MAX / 2`).
     pub fn with_pairs(mut self, pairs: usize) -> Result<Self, OperatorError> {
-        if pairs == 0 {
+        if pairs == 0 || pairs > usize::MAX / 2 {
             return Err(OperatorError::InvalidParameter {
                 name: "pairs",
-                value: 0.0,
-                expected: "at least one pair of signals",
+                value: pairs as f64,
+                expected: "at least one pair of signals and at most usize::MAX / 2 pairs \
+                           (32 is the default)",
             });
         }
         self.pairs = pairs;

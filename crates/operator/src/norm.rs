@@ -21,23 +21,43 @@ pub enum Norm {
 
 impl Norm {
     /// ‖w‖ in this norm.
+    ///
+    /// Never NaN (signals hold finite samples): the value is finite, or +∞ if the norm really
+    /// exceeds the float range (a huge derivative, for example).
     #[must_use]
     pub fn of<F: Float>(self, w: &Signal<F>) -> F {
         let sup = |v: &[F]| v.iter().fold(F::zero(), |m, x| m.max(x.abs()));
         match self {
             Self::Sup => sup(w.values()),
             Self::L2 => {
-                let v = w.values();
-                let total = v.iter().fold(F::zero(), |s, &x| s + x * x);
-                let ends = match (v.first(), v.last()) {
-                    (Some(&a), Some(&b)) => (a * a + b * b) / (F::one() + F::one()),
-                    _ => F::zero(),
-                };
-                ((total - ends).max(F::zero()) * w.step()).sqrt()
+                let l2 = trapezoid_l2(w.values(), F::one(), w.step());
+                if l2.is_finite() {
+                    l2
+                } else {
+                    // The squares overflowed: redo it on w / sup|w| (finite, ≤ 1) and scale back,
+                    // so the norm is +∞ only if it really exceeds the float range.
+                    let scale = sup(w.values());
+                    trapezoid_l2(w.values(), scale, w.step()) * scale
+                }
             }
             Self::SupWithDerivative => sup(w.values()) + sup(&w.derivative()),
         }
     }
+}
+
+/// (∫ (w/scale)² dt)^½ by the trapezoidal rule (0 for a single sample); +∞ if the sum of
+/// squares overflows (rather than the NaN of ∞ − ∞).
+fn trapezoid_l2<F: Float>(v: &[F], scale: F, step: F) -> F {
+    let square = |x: F| (x / scale) * (x / scale);
+    let total = v.iter().fold(F::zero(), |s, &x| s + square(x));
+    if !total.is_finite() {
+        return F::infinity();
+    }
+    let ends = match (v.first(), v.last()) {
+        (Some(&a), Some(&b)) => (square(a) + square(b)) / (F::one() + F::one()),
+        _ => F::zero(),
+    };
+    ((total - ends).max(F::zero()) * step).sqrt()
 }
 
 impl fmt::Display for Norm {

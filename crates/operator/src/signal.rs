@@ -164,26 +164,38 @@ impl<F: Float> Signal<F> {
     /// Second order everywhere when len ≥ 3: the central difference (w_{i+1} − w_{i−1})/(2h)
     /// inside, the one-sided (∓3w_0 ± 4w_1 ∓ w_2)/(2h) at the two ends, so the error is O(h²)
     /// for a smooth signal. With 2 samples it is the first-order difference, with 1 it is 0.
+    ///
+    /// The samples are scaled by a power of two before they are combined, so no intermediate
+    /// sum overflows (the result is the same, bit for bit, as the formulas above whenever those
+    /// do not overflow). A difference quotient that exceeds the float range is ±∞, never NaN.
     #[must_use]
     pub fn finite_difference(&self) -> Vec<F> {
         let w = &self.values;
         let h = self.step;
         let two = F::one() + F::one();
+        let half = F::one() / two;
         let three = two + F::one();
         let four = two + two;
+        let eighth = half * half * half;
+        // (−3a + 4b − c)/(2h) = ((−3a + 4b − c)/8)/h·4, with |(−3a + 4b − c)/8| ≤ max|w|.
+        let one_sided = |a: F, b: F, c: F| {
+            (-three * (a * eighth) + four * (b * eighth) - c * eighth) / h * four
+        };
+        // (b − a)/(2h) = (b/2 − a/2)/h.
+        let central = |a: F, b: F| (b * half - a * half) / h;
         match w.as_slice() {
             [] | [_] => vec![F::zero(); w.len()],
-            [a, b] => vec![(*b - *a) / h; 2],
+            [a, b] => vec![central(*a, *b) * two; 2],
             [first, second, third, ..] => {
                 let n = w.len();
                 let mut d = Vec::with_capacity(n);
-                d.push((-three * *first + four * *second - *third) / (two * h));
+                d.push(one_sided(*first, *second, *third));
                 d.extend(w.windows(3).map(|s| match s {
-                    [prev, _, next] => (*next - *prev) / (two * h),
+                    [prev, _, next] => central(*prev, *next),
                     _ => F::zero(),
                 }));
                 if let [.., before2, before, last] = w.as_slice() {
-                    d.push((three * *last - four * *before + *before2) / (two * h));
+                    d.push(-one_sided(*last, *before, *before2));
                 }
                 d
             }

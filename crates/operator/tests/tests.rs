@@ -1,4 +1,11 @@
-//! Integration tests of the `operator` crate: the public API end to end.
+//! Integration tests of the `operator` crate: the public API end to end, plus the modules
+//! `validation` (bad input gives typed errors with messages) and `fuzz` (seeded proptest of the
+//! constructors and the plain math).
+
+#![allow(clippy::unwrap_used)]
+
+mod fuzz;
+mod validation;
 
 use approx::assert_relative_eq;
 use operator::{
