@@ -1,24 +1,32 @@
-//! `cargo xtask` — project automation (the rust-analyzer xtask pattern).
-//!
-//! Subcommands: `figures` (being built, issue 5).
+//! `cargo xtask`: parses the command line and runs it; any error is one line on stderr and exit
+//! code 2.
 
-#![allow(clippy::print_stdout, clippy::print_stderr)]
+#![allow(clippy::print_stderr)]
 
 use std::process::ExitCode;
 
+use clap::Parser;
+use clap::error::ErrorKind;
+
 fn main() -> ExitCode {
-    let mut args = std::env::args().skip(1);
-    match args.next().as_deref() {
-        Some("figures") => {
-            eprintln!("error: `cargo xtask figures` is not built yet (issue 5)");
-            ExitCode::from(2)
+    let cli = match xtask::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) => {
+            // Help and version are not errors; clap prints them on stdout.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
         }
-        Some(other) => {
-            eprintln!("error: unknown xtask `{other}`; available: figures");
-            ExitCode::from(2)
+        Err(e) => {
+            let rendered = e.render().to_string();
+            let line = rendered.lines().next().unwrap_or("error: bad command line");
+            eprintln!("{line} (see `cargo xtask --help`)");
+            return ExitCode::from(2);
         }
-        None => {
-            eprintln!("usage: cargo xtask <figures>");
+    };
+    match xtask::run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
             ExitCode::from(2)
         }
     }

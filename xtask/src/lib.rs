@@ -1,0 +1,46 @@
+//! Project automation for the workspace (the rust-analyzer xtask pattern): `cargo xtask figures`
+//! reruns the paper's Figs. 8–13.
+//!
+//! This crate is a library with a thin binary, so its integration test can run a command without
+//! spawning a process. It is the only crate, besides `scenarios`, that writes files.
+//!
+//! # Brief overview
+//!
+//! - [`Cli`] / [`Command`]: the command line, parsed by clap; [`run`] dispatches it.
+//! - [`FiguresArgs`] / [`figures`]: the figures job. It tunes ISMC-RRCF, PID and PI-RRCF with
+//!   the `pso` crate, simulates the paper's scenario with `scenarios` (plant: `ipmc-plant`,
+//!   controller law: `ismc`), and writes CSV data, `summary.json`, SVG/PNG pictures (plotters)
+//!   and `FIGURES.md`, each file atomically.
+//! - [`project_root`]: the workspace root, from `CARGO_MANIFEST_DIR`.
+//! - [`Error`]: every failure, printed by the binary on one line with exit code 2.
+//!
+//! # Example
+//!
+//! ```
+//! let root = xtask::project_root();
+//! assert!(root.join("Cargo.toml").exists());
+//! assert_eq!(xtask::default_out(), root.join("target").join("figures"));
+//! Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+#![deny(missing_docs)]
+
+mod cli;
+mod error;
+mod figures;
+mod output;
+
+pub use crate::cli::{Cli, Command, run};
+pub use crate::error::Error;
+pub use crate::figures::{FiguresArgs, FiguresReport, default_out, run as figures};
+
+use std::path::{Path, PathBuf};
+
+/// The workspace root: the parent of this crate's manifest directory.
+#[must_use]
+pub fn project_root() -> PathBuf {
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    manifest
+        .parent()
+        .map_or_else(|| manifest.to_path_buf(), Path::to_path_buf)
+}
