@@ -15,6 +15,19 @@ pub enum PlantError {
         /// The offending value.
         value: f64,
     },
+    /// A constant derived from valid parameters (a, b, S, κ, L_g h or a coefficient of K(x) or
+    /// N(x)) is zero or not finite: the parameters are too extreme together for `f64`.
+    #[error(
+        "the IPMC constant {name} derived from the parameters is {value}, not positive and \
+         finite; the parameters are valid one by one but too extreme together: check that \
+         they are in SI units (Table 1 of the paper lists the defaults)"
+    )]
+    DerivedOutOfRange {
+        /// The derived constant, with its formula (for example `"b = F²C⁻/(RT·Ke)"`).
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// No Table 1 parameter has this name.
     #[error(
         "unknown IPMC parameter `{name}`; the names are length, thickness, width, temperature, \

@@ -146,10 +146,29 @@ impl Plant {
     /// Builds the model from Table 1-style parameters.
     ///
     /// # Errors
-    /// [`PlantError::InvalidParameter`] if a parameter is not positive and finite.
+    /// [`PlantError::InvalidParameter`] if a parameter is not positive and finite;
+    /// [`PlantError::DerivedOutOfRange`] if the parameters are so extreme together that a derived
+    /// constant overflows or underflows (then K(x), N(x) or L_g h would be 0, ∞ or NaN).
     pub fn new(params: Parameters) -> Result<Self, PlantError> {
         params.validate()?;
-        Ok(Self::derive(params))
+        let plant = Self::derive(params);
+        for (name, value) in [
+            ("a = F/(RT)", plant.a),
+            ("b = F²C⁻/(RT·Ke)", plant.b),
+            ("S = W·L", plant.area),
+            ("κ = a·S·Ye·H²·(Ra+Rc)/(3α0)", plant.kappa),
+            ("K(0) = 2√b/(S·Ke·(Ra+Rc)·b)", plant.gain_k(0.0)),
+            (
+                "N′(0), the coefficient of N(x)",
+                plant.output_derivative(0.0),
+            ),
+            ("L_g h = a/κ", plant.lie_g_h()),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(PlantError::DerivedOutOfRange { name, value });
+            }
+        }
+        Ok(plant)
     }
 
     fn derive(p: Parameters) -> Self {
