@@ -396,7 +396,7 @@ fn check_gain(
     }
 }
 
-pub(crate) fn check_time_constant(name: &'static str, value: f64) -> Result<(), ScenarioError> {
+fn check_time_constant(name: &'static str, value: f64) -> Result<(), ScenarioError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {

@@ -9,7 +9,7 @@ use ismc::{IsmcGains, OddPower, Switching};
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
-use crate::controller::{ISMC_RRCF, PI_RRCF, PID, check_time_constant};
+use crate::controller::{ISMC_RRCF, PI_RRCF, PID};
 use crate::{
     AnyController, ClosedLoop, Cutoff, IsmcRrcf, PiGains, PiRrcf, Pid, PidGains, Realization, Run,
     ScenarioError, SimulationConfig, TruePlant, Uncertainty, Waveform,
@@ -199,7 +199,6 @@ impl ControllerConfig {
                 refuse("realization", self.realization.is_some())?;
                 refuse("tau", self.tau.is_some())?;
                 let tau_d = self.derivative_filter.unwrap_or(Pid::DERIVATIVE_FILTER);
-                check_time_constant("derivative_filter", tau_d)?;
                 Ok(AnyController::Pid(
                     Pid::new(PidGains::from_slice(gains)?).with_derivative_filter(tau_d)?,
                 ))
@@ -239,10 +238,8 @@ impl Scenario {
     /// step per period, the step reference, the disturbance of Figs. 12–13 switched off,
     /// ISMC-RRCF with the paper's gains, sat, Δ = 0.05.
     #[must_use]
-    #[allow(clippy::missing_panics_doc)]
     pub fn paper() -> Self {
-        // A test checks that the embedded file parses.
-        #[allow(clippy::expect_used)]
+        // A unit test checks that the embedded file parses to the pinned values.
         Self::from_toml_str(PAPER_TOML, "<paper.toml>").expect("the embedded paper.toml is valid")
     }
 

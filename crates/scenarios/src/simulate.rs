@@ -59,7 +59,6 @@ impl SimulationConfig {
             return Err(ScenarioError::InvalidHorizon(self.horizon));
         }
         // n is an integer in [1, 2³²] here, so the conversion is exact.
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         Ok(n as usize)
     }
 }
@@ -373,7 +372,7 @@ impl<R: Signal, D: Signal> ClosedLoop<R, D> {
         let mut x = 0.0;
         let outcome = 'run: {
             for k in 0..self.periods {
-                #[allow(clippy::cast_precision_loss)] // k < 2³²
+                // k < 2³² is exact in f64.
                 let t = k as f64 * ts;
                 let r = self.reference.value(t);
                 if !r.is_finite() {
