@@ -5,6 +5,7 @@
 
 mod cli;
 mod paper;
+mod properties;
 mod uncertainty;
 
 use ismc::{IsmcGains, OddPower, Switching};
