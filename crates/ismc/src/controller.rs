@@ -81,8 +81,10 @@ impl ReachingLaw {
 
     /// The finite reaching-time bound of Eq. (9) for this law from |s(t₀)| = `s0`; see
     /// [`reaching_time_bound`](crate::reaching_time_bound).
-    #[must_use]
-    pub fn time_bound(&self, t0: f64, s0: f64) -> f64 {
+    ///
+    /// # Errors
+    /// [`IsmcError::NonFiniteBoundInput`] if t₀ or s₀ is not finite.
+    pub fn time_bound(&self, t0: f64, s0: f64) -> Result<f64, IsmcError> {
         crate::switching::time_bound(t0, s0, self.reaching_gain, self.terminal_gain, self.power)
     }
 }
@@ -324,7 +326,7 @@ mod tests {
             2.0 * 0.01 + 3.0 * 0.2 + 0.5 * 0.01f64.powf(5.0 / 7.0)
         );
         assert_eq!(
-            r.time_bound(0.5, 0.3),
+            r.time_bound(0.5, 0.3).unwrap(),
             crate::reaching_time_bound(0.5, 0.3, 2.0, 0.5, p).unwrap()
         );
     }
@@ -466,7 +468,8 @@ mod tests {
         assert_eq!(ismc.integral(), 0.0);
         assert_eq!(
             IsmcError::InvalidTimeStep(-0.001).to_string(),
-            "time step must be positive and finite, got -0.001"
+            "time step must be positive and finite, got -0.001; pass the control period in \
+             seconds (SPEC §4 uses 0.001)"
         );
     }
 

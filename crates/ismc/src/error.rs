@@ -19,7 +19,10 @@ pub enum IsmcError {
         q: u32,
     },
     /// A gain is negative or not finite.
-    #[error("gain `{name}` must be finite and >= 0, got {value}")]
+    #[error(
+        "gain `{name}` must be finite and >= 0, got {value}; give a non-negative number \
+         (the paper tunes k = 42.02, ξ = 90.68, μ = 0.89, δ = 0.0013)"
+    )]
     InvalidGain {
         /// Which gain (in words, e.g. `switching_gain` for ξ).
         name: &'static str,
@@ -63,7 +66,10 @@ pub enum IsmcError {
         got: usize,
     },
     /// A sliding-surface coefficient is not finite.
-    #[error("surface coefficient c_{index} (Eq. 2) must be finite, got {value}")]
+    #[error(
+        "surface coefficient c_{index} (Eq. 2) must be finite, got {value}; choose finite \
+         coefficients whose polynomial is Hurwitz, e.g. those of (λ + 1)^(n-1)"
+    )]
     InvalidSurfaceCoefficient {
         /// Its index i in c_i, counted from 1 as in the paper.
         index: usize,
@@ -95,6 +101,20 @@ pub enum IsmcError {
     )]
     RootsNotComputable(Vec<f64>),
     /// The sample period is not positive and finite.
-    #[error("time step must be positive and finite, got {0}")]
+    #[error(
+        "time step must be positive and finite, got {0}; pass the control period in seconds \
+         (SPEC §4 uses 0.001)"
+    )]
     InvalidTimeStep(f64),
+    /// An input of the reaching-time bound of Eq. (9), t₀ or s₀, is not finite.
+    #[error(
+        "the reaching-time bound of Eq. (9) needs a finite {name}, got {value}; pass the initial \
+         time t0 and the sliding variable s0 = s(t0) of a run that has not diverged"
+    )]
+    NonFiniteBoundInput {
+        /// `"t0"` or `"s0"`.
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+    },
 }

@@ -204,7 +204,8 @@ mod tests {
         );
         assert_eq!(
             e.to_string(),
-            "gain `reaching_gain` must be finite and >= 0, got -1"
+            "gain `reaching_gain` must be finite and >= 0, got -1; give a non-negative number \
+             (the paper tunes k = 42.02, ξ = 90.68, μ = 0.89, δ = 0.0013)"
         );
         for (i, name) in [
             (1, "switching_gain"),

@@ -55,7 +55,7 @@
 //! let mut ismc = Ismc::new(surface, reaching);
 //! let (mut x, dt) = ([1.0, 0.0], 1e-3);
 //! let s0 = ismc.sliding_variable(&DoubleIntegrator, &x, &Reference::constant(0.0), 0.0);
-//! let bound = reaching.time_bound(0.0, s0); // Eq. (9)
+//! let bound = reaching.time_bound(0.0, s0)?; // Eq. (9)
 //! for _ in 0..3000 {
 //!     let out = ismc.step(&DoubleIntegrator, &x, &Reference::constant(0.0), dt)?;
 //!     // Exact zero-order-hold step of ÿ = u.

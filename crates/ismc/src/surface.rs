@@ -288,7 +288,8 @@ mod tests {
         );
         assert_eq!(
             e.to_string(),
-            "surface coefficient c_2 (Eq. 2) must be finite, got inf"
+            "surface coefficient c_2 (Eq. 2) must be finite, got inf; choose finite coefficients \
+             whose polynomial is Hurwitz, e.g. those of (λ + 1)^(n-1)"
         );
     }
 
@@ -426,6 +427,13 @@ mod tests {
     }
 
     proptest! {
+        // Seeded, so a failure reproduces on every run and needs no persistence file.
+        #![proptest_config(ProptestConfig {
+            rng_seed: proptest::test_runner::RngSeed::Fixed(20_230_816),
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        })]
+
         #[test]
         fn products_of_stable_factors_are_accepted(
             roots in proptest::collection::vec(0.1f64..5.0, 3)

@@ -129,10 +129,13 @@ impl OddPower {
 /// 0.2608 s (SPEC §6; the paper's 0.2603 corresponds to s₀ ≈ 0.0667).
 ///
 /// k = 0 gives the limit t₀ + q·s₀^{(q−p)/q}/((q−p)·μ) (pure terminal reaching); μ = 0 gives +∞
-/// (exponential convergence only: no finite-time guarantee). Non-finite t₀ or s₀ propagate.
+/// (exponential convergence only: no finite-time guarantee). For extreme gains, where
+/// k·s₀^{(q−p)/q}/μ or q/(k(q−p)) leaves the float range, the bound is computed in a form that
+/// does not overflow, so it is never NaN and not +∞ unless it really exceeds the float range.
 ///
 /// # Errors
-/// [`IsmcError::InvalidGain`] if k or μ is negative or not finite.
+/// [`IsmcError::InvalidGain`] if k or μ is negative or not finite;
+/// [`IsmcError::NonFiniteBoundInput`] if t₀ or s₀ is not finite.
 pub fn reaching_time_bound(
     t0: f64,
     s0: f64,
@@ -142,21 +145,55 @@ pub fn reaching_time_bound(
 ) -> Result<f64, IsmcError> {
     check_gain("reaching_gain", reaching_gain)?;
     check_gain("terminal_gain", terminal_gain)?;
-    Ok(time_bound(t0, s0, reaching_gain, terminal_gain, power))
+    time_bound(t0, s0, reaching_gain, terminal_gain, power)
 }
 
-/// Eq. (9) for validated k, μ ≥ 0.
-pub(crate) fn time_bound(t0: f64, s0: f64, k: f64, mu: f64, power: OddPower) -> f64 {
+/// Eq. (9) for validated k, μ ≥ 0; checks t₀ and s₀.
+pub(crate) fn time_bound(
+    t0: f64,
+    s0: f64,
+    k: f64,
+    mu: f64,
+    power: OddPower,
+) -> Result<f64, IsmcError> {
+    for (name, value) in [("t0", t0), ("s0", s0)] {
+        if !value.is_finite() {
+            return Err(IsmcError::NonFiniteBoundInput { name, value });
+        }
+    }
     let (p, q) = (f64::from(power.p), f64::from(power.q));
     if s0 == 0.0 {
-        return t0;
+        return Ok(t0);
     }
-    let scaled = s0.abs().powf((q - p) / q) / mu;
+    if mu == 0.0 {
+        // Also for μ = −0.0, which would otherwise give −∞ or NaN.
+        return Ok(f64::INFINITY);
+    }
+    let lifted = s0.abs().powf((q - p) / q);
+    let scaled = lifted / mu;
     if k == 0.0 {
-        t0 + q / (q - p) * scaled
-    } else {
-        t0 + q / (k * (q - p)) * (k * scaled).ln_1p()
+        return Ok(t0 + q / (q - p) * scaled);
     }
+    let argument = k * scaled;
+    let rate = q / (k * (q - p));
+    let tail = rate * argument.ln_1p();
+    if tail.is_finite() && argument > 0.0 {
+        return Ok(t0 + tail);
+    }
+    // Extreme gains: k·σ/μ overflowed or underflowed, or q/(k(q−p)) overflowed.
+    let tail = if argument.is_finite() {
+        // q/(q−p)·σ·ln(1 + z)/z with z = k·σ, where ln(1 + z)/z → 1 as z → 0.
+        let ratio = if argument == 0.0 {
+            1.0
+        } else {
+            argument.ln_1p() / argument
+        };
+        q / (q - p) * scaled * ratio
+    } else {
+        // ln(1 + k·σ/μ) = ln k + ln σ − ln μ, to rounding, once k·σ/μ exceeds the float range.
+        rate * (k.ln() + lifted.ln() - mu.ln())
+    };
+    Ok(t0 + tail)
 }
 
 #[cfg(test)]
@@ -273,6 +310,13 @@ mod tests {
     }
 
     proptest! {
+        // Seeded, so a failure reproduces on every run and needs no persistence file.
+        #![proptest_config(ProptestConfig {
+            rng_seed: proptest::test_runner::RngSeed::Fixed(20_230_816),
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        })]
+
         #[test]
         fn odd_power_is_odd_and_monotone(a in -1e3f64..1e3, b in -1e3f64..1e3, pq in 0usize..4) {
             let (p, q) = [(1, 3), (5, 7), (3, 5), (7, 9)][pq];

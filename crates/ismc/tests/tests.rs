@@ -3,9 +3,13 @@
 //! A damped pendulum θ̈ = −(g/l)·sin θ − b·θ̇ + β·u + d(t), y = θ, has relative degree 2: it
 //! implements [`AffinePlant<2>`] here, integrates with its own RK4, and the generic [`Ismc`]
 //! (Eqs. 2, 7) steers it. The tests show finite-time reaching of s = 0 within the Eq. (9) bound
-//! and tracking of a smooth reference under a matched disturbance.
+//! and tracking of a smooth reference under a matched disturbance. The modules `validation` and
+//! `fuzz` show that bad input gives typed errors and that nothing panics (issue 7).
 
 #![allow(clippy::unwrap_used)]
+
+mod fuzz;
+mod validation;
 
 use approx::assert_relative_eq;
 use ismc::{
@@ -95,7 +99,7 @@ fn reaches_the_surface_in_finite_time_within_the_eq_9_bound() {
     let ismc = Ismc::new(surface(), law);
     let s0 = ismc.sliding_variable(&PENDULUM, &X0, &reference(0.0), 0.0);
     assert_relative_eq!(s0, 5.0 * 1.0 + (0.0 - 0.5));
-    let bound = law.time_bound(0.0, s0);
+    let bound = law.time_bound(0.0, s0).unwrap();
     assert_relative_eq!(bound, 1.104148, epsilon = 1e-6);
 
     let trace = run(ismc, 2000, |_| 0.0);
@@ -138,7 +142,7 @@ fn tracks_a_smooth_reference_under_a_matched_disturbance() {
     .unwrap();
     let ismc = Ismc::new(surface(), law);
     let s0 = ismc.sliding_variable(&PENDULUM, &X0, &reference(0.0), 0.0);
-    let bound = law.time_bound(0.0, s0);
+    let bound = law.time_bound(0.0, s0).unwrap();
     let disturbance = |t: f64| 0.3 * (3.0 * t).sin();
 
     let trace = run(ismc, 8000, disturbance);
