@@ -338,10 +338,11 @@ impl ConfigBuilder {
     ///
     /// # Errors
     /// One [`PsoError`] per kind of problem: bounds empty, non-finite or inverted; zero swarm,
-    /// generations or batch size; inertia outside `(0, 1]` or inverted; coefficients negative or
+    /// generations or batch size; a swarm too large to allocate; inertia outside `(0, 1]` or inverted; coefficients negative or
     /// not finite; velocity bounds not positive; the stability condition of Eq. (15) at its worst
     /// case (`r1 = r2 = 1`, `w = w_min`): `C1 + C2 <= 2(1 + w_min)`, with a relative tolerance
-    /// of 1e-12; a NaN target; an invalid stall rule.
+    /// of 1e-12; a range `upper − lower` that overflows when Eq. (11) scales it by C1 or C2;
+    /// a NaN target; an invalid stall rule.
     pub fn build(self) -> Result<Config, PsoError> {
         if self.bounds.is_empty() {
             return Err(PsoError::EmptyBounds);
@@ -364,6 +365,14 @@ impl ConfigBuilder {
         }
         if self.swarm_size == 0 {
             return Err(PsoError::ZeroSwarm);
+        }
+        // Vec<f64> of m·l positions: at most isize::MAX bytes, or allocation panics.
+        let positions = self.swarm_size.checked_mul(self.bounds.len());
+        if positions.is_none_or(|n| n > isize::MAX as usize / std::mem::size_of::<f64>()) {
+            return Err(PsoError::SwarmTooLarge {
+                swarm_size: self.swarm_size,
+                dimension: self.bounds.len(),
+            });
         }
         if self.max_generations == 0 {
             return Err(PsoError::ZeroGenerations);
@@ -402,6 +411,17 @@ impl ConfigBuilder {
                 limit,
                 excess: -margin,
             });
+        }
+        // Eq. (11) multiplies differences of positions by C1·r1 and C2·r2: keep them finite.
+        let largest_coefficient = c1.max(c2).max(1.0);
+        for (dimension, &(lower, upper)) in self.bounds.iter().enumerate() {
+            if !((upper - lower) * largest_coefficient).is_finite() {
+                return Err(PsoError::RangeOverflow {
+                    dimension,
+                    lower,
+                    upper,
+                });
+            }
         }
         let (lower, upper): (Vec<f64>, Vec<f64>) = self.bounds.iter().copied().unzip();
         let velocity_max: Vec<f64> = match self.velocity {

@@ -34,6 +34,31 @@ pub enum PsoError {
         /// The upper bound given.
         upper: f64,
     },
+    /// A dimension's range `upper − lower`, or that range times an acceleration coefficient,
+    /// exceeds the float range, so Eq. (11) could compute ∞ − ∞ = NaN.
+    #[error(
+        "bound of dimension {dimension} spans too much ([{lower}, {upper}]): upper − lower, times \
+         C1 or C2, overflows f64; rescale this dimension (for example search its logarithm)"
+    )]
+    RangeOverflow {
+        /// Index of the dimension.
+        dimension: usize,
+        /// The lower bound given.
+        lower: f64,
+        /// The upper bound given.
+        upper: f64,
+    },
+    /// The swarm's positions (`m · l` numbers) cannot be allocated at all.
+    #[error(
+        "a swarm of {swarm_size} particles in {dimension} dimensions has more positions than \
+         memory can address: use a smaller swarm (the paper uses 20)"
+    )]
+    SwarmTooLarge {
+        /// The swarm size `m` given.
+        swarm_size: usize,
+        /// The number of dimensions `l`.
+        dimension: usize,
+    },
     /// The swarm size `m` is zero.
     #[error("the swarm size m is 0: use at least 1 particle (the paper uses 20)")]
     ZeroSwarm,

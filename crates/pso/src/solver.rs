@@ -95,7 +95,8 @@ impl Pso {
         let config = &self.config;
         let dimension = config.dimension();
         let m = config.swarm_size;
-        let batch = config.batch_size;
+        // A batch larger than the swarm is one batch (and `batch · l` cannot overflow).
+        let batch = config.batch_size.min(m);
         let use_cutoffs = config.early_abandon && fitness.monotone();
         observer.observe_init(config);
 

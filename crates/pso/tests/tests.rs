@@ -4,6 +4,7 @@
 mod abandon;
 mod common;
 mod functions;
+mod fuzz;
 mod invariants;
 mod quality;
 mod reproducibility;
