@@ -103,6 +103,30 @@ pub enum ScenarioError {
         /// The parser's message, with line, column and the offending key.
         message: String,
     },
+    /// An uncertainty set's setting is invalid (a spread, the sample count, a relative error
+    /// that can reach −1).
+    #[error("uncertainty set `{name}`: {reason}")]
+    InvalidUncertaintySet {
+        /// The setting (`samples`, `uniform`, a parameter name, …).
+        name: String,
+        /// What is wrong and how to fix it.
+        reason: String,
+    },
+    /// Monte Carlo records that do not parse, belong to different runs, or miss or repeat a
+    /// sample.
+    #[error("Monte Carlo records: {message}")]
+    Records {
+        /// What is wrong, with the file and line.
+        message: String,
+    },
+    /// A shard `I/N` with N = 0 or I >= N.
+    #[error("shard {index}/{count} is invalid: use I/N with 0 <= I < N (0-based)")]
+    InvalidShard {
+        /// I.
+        index: usize,
+        /// N.
+        count: usize,
+    },
     /// A file could not be read or written.
     #[error("{path}: {message}")]
     Io {

@@ -43,10 +43,12 @@
 
 mod controller;
 mod error;
+mod montecarlo;
 mod scenario;
 mod signal;
 mod simulate;
 mod uncertainty;
+mod uncertainty_set;
 
 pub use crate::controller::{
     Action, AnyController, Controller, IsmcRrcf, Observation, PiGains, PiRrcf, Pid, PidGains,
@@ -61,4 +63,9 @@ pub use crate::simulate::{
     ClosedLoop, Criterion, Cutoff, DisturbancePeak, Divergence, Metrics, ONSET_WINDOW, Outcome,
     Recorder, Run, Sample, SimulationConfig, convergence_time,
 };
+pub use crate::montecarlo::{
+    DIVERGED_PENALTY, MonteCarlo, MonteCarloSummary, RunInfo, SampleOutcome, SampleRecord, Shard,
+    Stats, quantile, record_line,
+};
 pub use crate::uncertainty::{TruePlant, Uncertainty};
+pub use crate::uncertainty_set::{Draw, Spread, UncertaintySet};

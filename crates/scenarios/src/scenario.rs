@@ -12,8 +12,9 @@ use toml::Spanned;
 use crate::controller::{ISMC_RRCF, PI_RRCF, PID};
 use crate::{
     AnyController, ClosedLoop, Cutoff, IsmcRrcf, PiGains, PiRrcf, Pid, PidGains, Realization, Run,
-    ScenarioError, SimulationConfig, TruePlant, Uncertainty, Waveform,
+    ScenarioError, SimulationConfig, TruePlant, Uncertainty, UncertaintySet, Waveform,
 };
+use crate::uncertainty_set::UncertaintySetFile;
 
 /// Which controller a scenario runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -228,6 +229,9 @@ pub struct Scenario {
     pub disturbed: bool,
     /// The controller.
     pub controller: ControllerConfig,
+    /// The optional `[uncertainty_set]` section: a seeded set of uncertain plants for Monte
+    /// Carlo runs and robust tuning ([`UncertaintySet`]).
+    pub uncertainty_set: Option<UncertaintySet>,
 }
 
 /// The embedded `scenarios/paper.toml`.
@@ -309,6 +313,15 @@ impl Scenario {
             disturbance: file.disturbance,
             disturbed: file.disturbed,
             controller: file.controller,
+            uncertainty_set: file
+                .uncertainty_set
+                .map(|set| {
+                    set.into_set(|at, message| ScenarioError::Toml {
+                        source_name: source_name.to_owned(),
+                        message: located(text, Some(at), message),
+                    })
+                })
+                .transpose()?,
         };
         scenario.validate()?;
         Ok(scenario)
@@ -427,6 +440,8 @@ struct ScenarioFile {
     #[serde(default)]
     disturbance: Waveform,
     controller: ControllerConfig,
+    #[serde(default)]
+    uncertainty_set: Option<UncertaintySetFile>,
 }
 
 #[derive(Deserialize, Default)]

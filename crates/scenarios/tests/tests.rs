@@ -1,11 +1,13 @@
 //! The `scenarios` integration tests: the paper's closed-loop results (SPEC §4 self-check,
-//! Figs. 10, 11, 13), model uncertainty, integration convergence and the command line.
+//! Figs. 10, 11, 13), model uncertainty, integration convergence, PSO tuning and the command
+//! line.
 
 #![allow(clippy::unwrap_used, clippy::print_stdout)]
 
 mod cli;
 mod paper;
 mod properties;
+mod tuning;
 mod uncertainty;
 
 use ismc::{IsmcGains, OddPower, Switching};

@@ -1,11 +1,12 @@
 //! `scenarios` — run the paper's closed-loop experiments from the command line.
 //!
-//! One module per subcommand (`simulate`; `tune` and others follow). Every error, including
+//! One module per subcommand (`simulate`, `tune`). Every error, including
 //! a bad invocation, is one line on stderr and exit code 2; `--help` and `--version` exit 0.
 
 #![allow(clippy::print_stderr)]
 
 mod simulate;
+mod tune;
 
 use std::process::ExitCode;
 
@@ -24,6 +25,8 @@ struct Cli {
 enum Command {
     /// Simulate one controller on a scenario; metrics as JSON on stdout, trajectory as CSV.
     Simulate(simulate::Args),
+    /// Tune a controller's gains by PSO (SPEC §5); the result as JSON.
+    Tune(tune::Args),
 }
 
 /// An error for the user: printed as one line.
@@ -40,7 +43,7 @@ fn main() -> ExitCode {
             };
         }
         Err(e) if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
-            eprintln!("error: missing subcommand (simulate); see `scenarios --help`");
+            eprintln!("error: missing subcommand (simulate, tune); see `scenarios --help`");
             return ExitCode::from(2);
         }
         Err(e) => {
@@ -55,6 +58,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(&args),
+        Command::Tune(args) => tune::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,345 @@
+//! PSO tuning of a controller's gains on a scenario (the paper's Section 4, SPEC §5): the
+//! search boxes, the closed-loop cost as a [`pso::Fitness`], and [`tune`].
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+use pso::{Evaluation, Fitness, Observer, Pso, StopReason};
+
+use crate::{
+    ControllerConfig, ControllerKind, Criterion, Cutoff, Evaluator, Outcome, Scenario,
+    ScenarioError,
+};
+
+/// One dimension of a search box: a gain's name and its range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GainBound {
+    /// The gain's name (`reaching_gain`, `proportional_gain`, …).
+    pub name: &'static str,
+    /// The lowest value searched.
+    pub lower: f64,
+    /// The highest value searched.
+    pub upper: f64,
+}
+
+const fn bound(name: &'static str, lower: f64, upper: f64) -> GainBound {
+    GainBound { name, lower, upper }
+}
+
+/// SPEC §5: k ∈ [1, 60], ξ ∈ [1, 100], μ ∈ [0.01, 1], c ∈ [0.1, 20], δ ∈ [0.001, 0.01].
+const ISMC_RRCF_BOUNDS: [GainBound; 5] = [
+    bound("reaching_gain", 1.0, 60.0),
+    bound("switching_gain", 1.0, 100.0),
+    bound("terminal_gain", 0.01, 1.0),
+    bound("surface_gain", 0.1, 20.0),
+    bound("integral_gain", 0.001, 0.01),
+];
+
+/// PI-RRCF (Kp, Ki); chosen by this project, see [`ControllerKind::search_bounds`].
+const PI_RRCF_BOUNDS: [GainBound; 2] = [
+    bound("proportional_gain", 0.0, 50.0),
+    bound("integral_gain", 0.0, 20_000.0),
+];
+
+/// PID (Kp, Ki, Kd); chosen by this project, see [`ControllerKind::search_bounds`].
+const PID_BOUNDS: [GainBound; 3] = [
+    bound("proportional_gain", 0.0, 500.0),
+    bound("integral_gain", 0.0, 10_000.0),
+    bound("derivative_gain", 0.0, 5.0),
+];
+
+impl ControllerKind {
+    /// The PSO search box of this controller's gains, in the order of
+    /// [`ControllerConfig::gains`].
+    ///
+    /// - ISMC-RRCF: SPEC §5, the paper's box: reaching gain k ∈ [1, 60], switching gain
+    ///   ξ ∈ [1, 100], terminal gain μ ∈ [0.01, 1], surface gain c ∈ [0.1, 20], integral gain
+    ///   δ ∈ [0.001, 0.01] (Eqs. 22–23).
+    /// - PI-RRCF and PID: the paper gives no box. This project uses, for PI-RRCF,
+    ///   Kp ∈ [0, 50], Ki ∈ [0, 20 000] 1/s and, for PID, Kp ∈ [0, 500],
+    ///   Ki ∈ [0, 10 000] 1/s, Kd ∈ [0, 5] s. There is no input limit, so the ISE
+    ///   keeps falling with the gains until the sampled loop loses stability or drives x out of
+    ///   its domain (the run diverges): the box must contain that edge for the optimum to be
+    ///   interior. It does: on the nominal paper scenario the gains that diverge start around
+    ///   PI Ki ≈ 16 000 (Kp = 5.8) and PID Kp ≈ 400 (Ki = 2000, Kd = 0.5), and a 20 × 60 swarm
+    ///   (seed 1) finds PI (8.6, 8 669) and PID (226, 209, 0.000 27), inside the box (Kd near
+    ///   its natural lower bound 0). Gains are ≥ 0 by validation, so 0 is the lower bound.
+    ///   `docs/CONTROLLERS.md` records the exploration.
+    #[must_use]
+    pub fn search_bounds(self) -> &'static [GainBound] {
+        match self {
+            Self::IsmcRrcf => &ISMC_RRCF_BOUNDS,
+            Self::PiRrcf => &PI_RRCF_BOUNDS,
+            Self::Pid => &PID_BOUNDS,
+        }
+    }
+}
+
+/// The tuning cost: a closed-loop run of the scenario's controller with the candidate gains,
+/// scored by one [`Criterion`] (ISE by default, SPEC §5).
+///
+/// Every criterion is a sum of non-negative terms, so the fitness is
+/// [`Fitness::monotone`]: [`Fitness::cost_with_cutoff`] hands the particle's personal best to
+/// the simulator as a [`Cutoff`] and an [`Outcome::Abandoned`] run becomes
+/// [`Evaluation::Abandoned`]. A diverged run is an error
+/// ([`ScenarioError::Diverged`]), which the swarm ranks as +∞ and counts.
+///
+/// The fitness counts the control periods it simulates ([`TuningFitness::simulated_periods`]),
+/// so the work saved by early abandon can be measured.
+#[derive(Debug)]
+pub struct TuningFitness {
+    evaluator: Evaluator,
+    criterion: Criterion,
+    periods: AtomicU64,
+}
+
+impl TuningFitness {
+    /// The fitness of `evaluator`'s scenario under `criterion`.
+    #[must_use]
+    pub fn new(evaluator: Evaluator, criterion: Criterion) -> Self {
+        Self {
+            evaluator,
+            criterion,
+            periods: AtomicU64::new(0),
+        }
+    }
+
+    /// The criterion minimized.
+    #[must_use]
+    pub fn criterion(&self) -> Criterion {
+        self.criterion
+    }
+
+    /// The evaluator.
+    #[must_use]
+    pub fn evaluator(&self) -> &Evaluator {
+        &self.evaluator
+    }
+
+    /// Control periods simulated so far, over all evaluations.
+    #[must_use]
+    pub fn simulated_periods(&self) -> u64 {
+        self.periods.load(Ordering::Relaxed)
+    }
+
+    /// One evaluation with an optional cutoff limit (+∞ means none).
+    fn evaluate(&self, gains: &[f64], limit: f64) -> Result<Evaluation, ScenarioError> {
+        let cutoff = if limit.is_finite() {
+            Some(Cutoff::new(self.criterion, limit)?)
+        } else {
+            None
+        };
+        let run = self.evaluator.evaluate(gains, cutoff)?;
+        self.periods
+            .fetch_add(run.metrics.periods as u64, Ordering::Relaxed);
+        match run.outcome {
+            Outcome::Completed => Ok(Evaluation::Complete(run.metrics.get(self.criterion))),
+            Outcome::Abandoned { lower_bound, .. } => Ok(Evaluation::Abandoned { lower_bound }),
+            Outcome::Diverged { t, reason } => Err(ScenarioError::Diverged { t, reason }),
+        }
+    }
+}
+
+impl Fitness for TuningFitness {
+    type Error = ScenarioError;
+
+    fn cost(&self, position: &[f64]) -> Result<f64, ScenarioError> {
+        self.evaluate(position, f64::INFINITY)
+            .map(Evaluation::value)
+    }
+
+    fn monotone(&self) -> bool {
+        true
+    }
+
+    fn cost_with_cutoff(&self, position: &[f64], cutoff: f64) -> Result<Evaluation, ScenarioError> {
+        self.evaluate(position, cutoff)
+    }
+}
+
+/// The knobs of a tuning run. [`TuneSettings::default`] is SPEC §5 with seed 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TuneSettings {
+    /// Seed of the swarm's random streams.
+    pub seed: u64,
+    /// Swarm size m (SPEC §5: 20).
+    pub particles: usize,
+    /// G_max (SPEC §5: 200).
+    pub generations: usize,
+    /// The cost (SPEC §5: ISE).
+    pub criterion: Criterion,
+    /// Pass each particle's personal best as an exact early-stop cutoff (changes no result,
+    /// only the work).
+    pub early_abandon: bool,
+    /// Particles per evaluation batch (fixed batches: the result does not depend on the
+    /// thread count).
+    pub batch_size: usize,
+}
+
+impl Default for TuneSettings {
+    /// SPEC §5: 20 particles, 200 generations, ISE, early abandon on, seed 1, batches of 4.
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            particles: 20,
+            generations: 200,
+            criterion: Criterion::Ise,
+            early_abandon: true,
+            batch_size: 4,
+        }
+    }
+}
+
+/// What [`tune`] found and what it cost.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TuneResult {
+    /// The controller tuned.
+    pub controller: ControllerKind,
+    /// The search box, in gain order.
+    pub bounds: &'static [GainBound],
+    /// The best gains p_g, in the order of [`ControllerConfig::gains`].
+    pub gains: Vec<f64>,
+    /// Their cost.
+    pub fitness: f64,
+    /// The criterion minimized.
+    pub criterion: Criterion,
+    /// Fitness evaluations, m·(generations + 1).
+    pub evaluations: usize,
+    /// Evaluations abandoned at their cutoff.
+    pub abandoned: usize,
+    /// Evaluations that failed (diverged runs, ranked +∞).
+    pub failed: usize,
+    /// The last generation run.
+    pub generations: usize,
+    /// Why the swarm stopped.
+    pub stop_reason: StopReason,
+    /// The seed.
+    pub seed: u64,
+    /// Wall-clock time of the swarm's run \[s\].
+    pub wall_seconds: f64,
+    /// Control periods simulated over all evaluations.
+    pub simulated_periods: u64,
+    /// Control periods a run without early abandon or divergence would simulate:
+    /// evaluations × N.
+    pub full_periods: u64,
+}
+
+/// Tunes `controller`'s gains by PSO (Algorithm 1, Eqs. 11–15) on `scenario`: SPEC §5's
+/// swarm (C1 = C2 = 1.4, Eq. 13 inertia over W = [0.4, 0.9], |v| ≤ 10 % of each range) over
+/// [`ControllerKind::search_bounds`], with `settings`' seed, swarm size, generations,
+/// criterion, early abandon and batch size.
+///
+/// `controller` gives the kind and options (switching, boundary layer, realization, filters);
+/// its `gains` are ignored. The scenario's own controller is replaced by it. Runs on the
+/// current rayon pool; the result is bit-identical for any number of threads and with or
+/// without early abandon (only [`TuneResult::simulated_periods`] and the wall time change).
+///
+/// # Errors
+/// The scenario's or the controller's validation errors, [`ScenarioError::Pso`] for swarm
+/// settings that do not build (zero particles, generations or batch size).
+pub fn tune<O: Observer + ?Sized>(
+    scenario: &Scenario,
+    controller: &ControllerConfig,
+    settings: &TuneSettings,
+    observer: &mut O,
+) -> Result<TuneResult, ScenarioError> {
+    let bounds = controller.kind.search_bounds();
+    let mut scenario = scenario.clone();
+    scenario.controller = ControllerConfig {
+        // Any gains inside the box validate the options; the swarm supplies its own.
+        gains: bounds.iter().map(|b| b.upper).collect(),
+        ..controller.clone()
+    };
+    let fitness = TuningFitness::new(scenario.evaluator()?, settings.criterion);
+    let config = pso::Config::builder(bounds.iter().map(|b| (b.lower, b.upper)))
+        .swarm_size(settings.particles)
+        .max_generations(settings.generations)
+        .seed(settings.seed)
+        .early_abandon(settings.early_abandon)
+        .batch_size(settings.batch_size)
+        .build()?;
+    let start = Instant::now();
+    let result = Pso::new(config).run(&fitness, observer)?;
+    let wall_seconds = start.elapsed().as_secs_f64();
+    let periods = fitness.evaluator().closed_loop().periods() as u64;
+    Ok(TuneResult {
+        controller: controller.kind,
+        bounds,
+        gains: result.best_position,
+        fitness: result.best_fitness,
+        criterion: settings.criterion,
+        evaluations: result.evaluations,
+        abandoned: result.abandoned_evaluations,
+        failed: result.failed_evaluations,
+        generations: result.generations,
+        stop_reason: result.stop_reason,
+        seed: settings.seed,
+        wall_seconds,
+        simulated_periods: fitness.simulated_periods(),
+        full_periods: periods.saturating_mul(result.evaluations as u64),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bounds_are_valid_and_named_in_gain_order() {
+        for kind in [
+            ControllerKind::IsmcRrcf,
+            ControllerKind::PiRrcf,
+            ControllerKind::Pid,
+        ] {
+            let bounds = kind.search_bounds();
+            assert!(bounds.iter().all(|b| b.lower < b.upper && b.lower >= 0.0));
+            let lower: Vec<f64> = bounds.iter().map(|b| b.lower).collect();
+            let upper: Vec<f64> = bounds.iter().map(|b| b.upper).collect();
+            let model = ipmc_plant::Plant::default();
+            for gains in [lower, upper] {
+                assert!(
+                    ControllerConfig::new(kind, gains).build(model).is_ok(),
+                    "{kind:?}"
+                );
+            }
+        }
+        let names: Vec<&str> = ControllerKind::IsmcRrcf
+            .search_bounds()
+            .iter()
+            .map(|b| b.name)
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "reaching_gain",
+                "switching_gain",
+                "terminal_gain",
+                "surface_gain",
+                "integral_gain"
+            ]
+        );
+    }
+
+    #[test]
+    fn fitness_maps_outcomes() {
+        let mut scenario = Scenario::paper();
+        scenario.simulation.horizon = 1.0;
+        let fitness = TuningFitness::new(scenario.evaluator().unwrap(), Criterion::Ise);
+        let paper = [42.02, 90.68, 0.89, 0.34, 0.0013];
+        let full = fitness.cost(&paper).unwrap();
+        assert_eq!(fitness.simulated_periods(), 1000);
+        assert_eq!(
+            fitness.cost_with_cutoff(&paper, f64::INFINITY).unwrap(),
+            Evaluation::Complete(full)
+        );
+        match fitness.cost_with_cutoff(&paper, full / 2.0).unwrap() {
+            Evaluation::Abandoned { lower_bound } => assert!(lower_bound > full / 2.0),
+            other => panic!("expected Abandoned, got {other:?}"),
+        }
+        assert!(fitness.simulated_periods() < 3000);
+        assert!(matches!(
+            fitness.cost(&[1.0; 4]),
+            Err(ScenarioError::Ismc(_))
+        ));
+    }
+}

@@ -1,0 +1,207 @@
+//! PSO tuning of the closed loop: exact early abandon, thread-count independence, a seeded
+//! regression value, and the `tune` subcommand.
+
+use std::process::Command;
+
+use pso::{GenerationRecord, Recorder};
+use scenarios::{
+    ControllerConfig, ControllerKind, Criterion, Scenario, TuneResult, TuneSettings, tune,
+};
+
+/// The paper's scenario cut to 5 s, so that a debug-build tuning stays fast.
+fn short_scenario() -> Scenario {
+    let mut scenario = Scenario::paper();
+    scenario.simulation.horizon = 5.0;
+    scenario
+}
+
+fn short_settings(early_abandon: bool) -> TuneSettings {
+    TuneSettings {
+        particles: 4,
+        generations: 3,
+        early_abandon,
+        ..TuneSettings::default()
+    }
+}
+
+fn short_tuning(kind: ControllerKind, early_abandon: bool) -> (TuneResult, Vec<GenerationRecord>) {
+    let mut history = Recorder::new();
+    let result = tune(
+        &short_scenario(),
+        &ControllerConfig::new(kind, Vec::new()),
+        &short_settings(early_abandon),
+        &mut history,
+    )
+    .unwrap();
+    (result, history.into_records())
+}
+
+/// The parts of a history that early abandon must not change.
+fn trajectory(history: &[GenerationRecord]) -> Vec<(usize, f64, Vec<f64>, usize)> {
+    history
+        .iter()
+        .map(|r| {
+            (
+                r.generation,
+                r.best_fitness,
+                r.best_position.clone(),
+                r.evaluations,
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn early_abandon_changes_the_work_not_the_result() {
+    for kind in [
+        ControllerKind::IsmcRrcf,
+        ControllerKind::PiRrcf,
+        ControllerKind::Pid,
+    ] {
+        let (with, with_history) = short_tuning(kind, true);
+        let (without, without_history) = short_tuning(kind, false);
+        assert_eq!(with.gains, without.gains, "{kind:?}");
+        assert_eq!(
+            with.fitness.to_bits(),
+            without.fitness.to_bits(),
+            "{kind:?}"
+        );
+        assert_eq!(trajectory(&with_history), trajectory(&without_history));
+        assert_eq!(without.abandoned, 0);
+        // Work is saved exactly when something was abandoned; ISMC-RRCF abandons here.
+        assert_eq!(
+            with.abandoned > 0,
+            with.simulated_periods < without.simulated_periods,
+            "{kind:?}: {} vs {}",
+            with.simulated_periods,
+            without.simulated_periods
+        );
+        assert!(with.simulated_periods <= without.simulated_periods);
+        if kind == ControllerKind::IsmcRrcf {
+            assert!(with.abandoned > 0);
+        }
+        assert!(without.simulated_periods <= without.full_periods);
+        assert_eq!(with.full_periods, 16 * 5000);
+        assert_eq!(with.evaluations, 16);
+    }
+}
+
+#[test]
+fn one_and_two_threads_give_the_same_tuning() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| short_tuning(ControllerKind::IsmcRrcf, true))
+    };
+    let (one, one_history) = run(1);
+    let (two, two_history) = run(2);
+    assert_eq!(one.gains, two.gains);
+    assert_eq!(one.fitness.to_bits(), two.fitness.to_bits());
+    assert_eq!(one.simulated_periods, two.simulated_periods);
+    assert_eq!(one_history, two_history);
+}
+
+#[test]
+fn seeded_short_tuning_regression() {
+    // Pinned from this implementation (seed 1, 4 particles × 3 generations, 5 s, ISE): a
+    // change in the swarm's streams, the simulator or the plant shows up here.
+    let (result, _) = short_tuning(ControllerKind::IsmcRrcf, true);
+    assert_eq!(result.fitness, 0.000_157_904_783_198_262_32, "{result:?}");
+    assert_eq!(result.gains[0], 45.105_879_662_909_75);
+    assert_eq!(result.simulated_periods, 75_010);
+}
+
+#[test]
+fn settings_that_do_not_build_are_errors() {
+    let settings = TuneSettings {
+        particles: 0,
+        ..TuneSettings::default()
+    };
+    let err = tune(
+        &short_scenario(),
+        &ControllerConfig::paper(),
+        &settings,
+        &mut (),
+    )
+    .unwrap_err();
+    assert_eq!(err, scenarios::ScenarioError::Pso(pso::PsoError::ZeroSwarm));
+    let criteria = [Criterion::Iae, Criterion::Itae, Criterion::Itse];
+    for criterion in criteria {
+        let settings = TuneSettings {
+            criterion,
+            ..short_settings(true)
+        };
+        let result = tune(
+            &short_scenario(),
+            &ControllerConfig::paper(),
+            &settings,
+            &mut (),
+        )
+        .unwrap();
+        assert_eq!(result.criterion, criterion);
+        // The paper's gains are a reference point, not a bound, for any criterion.
+        let evaluator = short_scenario().evaluator().unwrap();
+        let tuned = evaluator.evaluate(&result.gains, None).unwrap();
+        assert_eq!(tuned.metrics.get(criterion), result.fitness);
+    }
+}
+
+#[test]
+fn tune_subcommand_writes_json_and_fails_in_one_line() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("tune");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("short.toml");
+    let text = Scenario::paper_toml().replacen("horizon = 50.0", "horizon = 2.0", 1);
+    std::fs::write(&scenario, text).unwrap();
+    let out = dir.join("best.json");
+    let run = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_scenarios"))
+            .args(["tune", "--controller", "ismc-rrcf", "--particles", "3"])
+            .args(["--generations", "2", "--threads", "1", "--scenario"])
+            .arg(&scenario)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let ok = run(&[]);
+    assert_eq!(
+        ok.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    // stderr is not a terminal here: no progress bar.
+    assert!(ok.stderr.is_empty());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(json["controller"], "ismc-rrcf");
+    assert_eq!(json["gains"].as_array().unwrap().len(), 5);
+    assert_eq!(json["evaluations"], 9);
+    assert_eq!(json["generations"], 2);
+    assert_eq!(json["stop_reason"], "max_generations");
+    assert_eq!(json["seed"], 1);
+    assert!(json["fitness"].as_f64().unwrap() > 0.0);
+    assert!(json["wall_seconds"].as_f64().unwrap() >= 0.0);
+    let again = run(&["--no-early-abandon"]);
+    assert_eq!(again.status.code(), Some(0));
+    let json2: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(json2["gains"], json["gains"]);
+    assert_eq!(json2["fitness"], json["fitness"]);
+    for bad in [
+        &["--particles", "0"][..],
+        &["--threads", "0"],
+        &["--fitness", "mse"],
+    ] {
+        let failed = run(bad);
+        let stderr = String::from_utf8_lossy(&failed.stderr);
+        assert_eq!(failed.status.code(), Some(2), "{bad:?}: {stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{bad:?}: {stderr}");
+        assert!(stderr.starts_with("error"), "{stderr}");
+    }
+}
