@@ -2,6 +2,9 @@
 
 use ipmc_plant::PlantError;
 use ismc::IsmcError;
+use pso::PsoError;
+
+use crate::Divergence;
 
 /// What can go wrong when building a scenario, a controller or a simulation.
 ///
@@ -135,4 +138,15 @@ pub enum ScenarioError {
         /// The operating system's message.
         message: String,
     },
+    /// A tuning candidate's closed-loop run diverged (the swarm ranks it +∞ and counts it).
+    #[error("the closed loop diverged at t = {t} s: {reason}")]
+    Diverged {
+        /// When.
+        t: f64,
+        /// Why.
+        reason: Divergence,
+    },
+    /// The PSO settings of a tuning run are invalid.
+    #[error("PSO settings: {0}")]
+    Pso(#[from] PsoError),
 }

@@ -18,6 +18,10 @@
 //!   [`Realization`]s, [`Pid`]; [`AnyController`] picks one at run time.
 //! - [`Scenario`] is a whole experiment as TOML (`scenarios/paper.toml`, embedded as
 //!   [`Scenario::paper`]); [`Evaluator`] is the cheap gains → [`Run`] entry point for a tuner.
+//! - [`tune`] tunes a controller's gains by PSO (SPEC §5) over
+//!   [`ControllerKind::search_bounds`] with [`TuneSettings`], through [`TuningFitness`], the
+//!   closed-loop cost as a monotone `pso::Fitness` with exact early abandon; it returns a
+//!   [`TuneResult`].
 //! - Sibling crates: `ipmc-plant` (the plant), `ismc` (the sliding mode law), `pso` (the tuner).
 //!
 //! # Example
@@ -47,6 +51,7 @@ mod montecarlo;
 mod scenario;
 mod signal;
 mod simulate;
+mod tuning;
 mod uncertainty;
 mod uncertainty_set;
 
@@ -55,6 +60,10 @@ pub use crate::controller::{
     Realization,
 };
 pub use crate::error::ScenarioError;
+pub use crate::montecarlo::{
+    DIVERGED_PENALTY, MonteCarlo, MonteCarloSummary, RunInfo, SampleOutcome, SampleRecord, Shard,
+    Stats, quantile, record_line,
+};
 pub use crate::scenario::{
     ControllerConfig, ControllerKind, Evaluator, RealizationKind, Scenario, SwitchingKind,
 };
@@ -63,9 +72,6 @@ pub use crate::simulate::{
     ClosedLoop, Criterion, Cutoff, DisturbancePeak, Divergence, Metrics, ONSET_WINDOW, Outcome,
     Recorder, Run, Sample, SimulationConfig, convergence_time,
 };
-pub use crate::montecarlo::{
-    DIVERGED_PENALTY, MonteCarlo, MonteCarloSummary, RunInfo, SampleOutcome, SampleRecord, Shard,
-    Stats, quantile, record_line,
-};
+pub use crate::tuning::{GainBound, TuneResult, TuneSettings, TuningFitness, tune};
 pub use crate::uncertainty::{TruePlant, Uncertainty};
 pub use crate::uncertainty_set::{Draw, Spread, UncertaintySet};

@@ -491,7 +491,10 @@ mod tests {
                 assert_eq!(next, samples);
             }
         }
-        assert_eq!("1/3".parse::<Shard>(), Shard::new(1, 3).map_err(|_| String::new()));
+        assert_eq!(
+            "1/3".parse::<Shard>(),
+            Shard::new(1, 3).map_err(|_| String::new())
+        );
         for bad in ["3/3", "0/0", "1", "a/2", "-1/2"] {
             assert!(bad.parse::<Shard>().is_err(), "{bad}");
         }

@@ -10,11 +10,11 @@ use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
 use crate::controller::{ISMC_RRCF, PI_RRCF, PID};
+use crate::uncertainty_set::UncertaintySetFile;
 use crate::{
     AnyController, ClosedLoop, Cutoff, IsmcRrcf, PiGains, PiRrcf, Pid, PidGains, Realization, Run,
     ScenarioError, SimulationConfig, TruePlant, Uncertainty, UncertaintySet, Waveform,
 };
-use crate::uncertainty_set::UncertaintySetFile;
 
 /// Which controller a scenario runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -88,7 +88,12 @@ impl Spread {
     /// [`ScenarioError::InvalidUncertaintySet`] unless every number is finite,
     /// `std_dev > 0`, `min <= mean <= max` and `max − min >= std_dev/100`.
     pub fn normal(mean: f64, std_dev: f64, min: f64, max: f64) -> Result<Self, ScenarioError> {
-        for (name, v) in [("mean", mean), ("std_dev", std_dev), ("min", min), ("max", max)] {
+        for (name, v) in [
+            ("mean", mean),
+            ("std_dev", std_dev),
+            ("min", min),
+            ("max", max),
+        ] {
             finite(name, v)?;
         }
         if std_dev <= 0.0 {
@@ -500,10 +505,7 @@ mod tests {
             .with_output(Spread::uniform(-0.05, 0.05).unwrap())
             .with_relative("youngs_modulus", Spread::uniform(-0.1, 0.1).unwrap())
             .unwrap()
-            .with_relative(
-                "thickness",
-                Spread::normal(0.0, 0.05, -0.1, 0.1).unwrap(),
-            )
+            .with_relative("thickness", Spread::normal(0.0, 0.05, -0.1, 0.1).unwrap())
             .unwrap()
             .with_relative("length", Spread::fixed(0.02).unwrap())
             .unwrap()
@@ -564,7 +566,10 @@ mod tests {
             UncertaintySet::new(1, 1).unwrap().with_relative("widht", u),
             Err(ScenarioError::Plant(_))
         ));
-        assert_eq!(Spread::normal(0.0, 1.0, -2.0, 3.0).unwrap().range(), (-2.0, 3.0));
+        assert_eq!(
+            Spread::normal(0.0, 1.0, -2.0, 3.0).unwrap().range(),
+            (-2.0, 3.0)
+        );
     }
 
     #[test]
