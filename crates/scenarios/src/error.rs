@@ -122,6 +122,17 @@ pub enum ScenarioError {
         /// What is wrong, with the file and line.
         message: String,
     },
+    /// A robust tuning setting (the weight of the robust term, a quantile, k of mean + k·std)
+    /// is out of range.
+    #[error("robust setting `{name}` = {value} is invalid: {reason}")]
+    InvalidRobustSetting {
+        /// The setting.
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+        /// The valid range.
+        reason: &'static str,
+    },
     /// A shard `I/N` with N = 0 or I >= N.
     #[error("shard {index}/{count} is invalid: use I/N with 0 <= I < N (0-based)")]
     InvalidShard {

@@ -22,6 +22,11 @@
 //!   [`ControllerKind::search_bounds`] with [`TuneSettings`], through [`TuningFitness`], the
 //!   closed-loop cost as a monotone `pso::Fitness` with exact early abandon; it returns a
 //!   [`TuneResult`].
+//! - Robustness: an [`UncertaintySet`] (the optional `[uncertainty_set]` TOML section) draws
+//!   seeded plants ([`Spread`] per quantity, sample i a pure function of (seed, i));
+//!   [`MonteCarlo`] runs a controller over it in parallel, giving [`SampleRecord`]s, a
+//!   [`MonteCarloSummary`] and [`Shard`]s that merge exactly; [`RobustFitness`] and
+//!   [`tune_robust`] tune gains on nominal ISE + weight · [`Objective`] over a set.
 //! - Sibling crates: `ipmc-plant` (the plant), `ismc` (the sliding mode law), `pso` (the tuner).
 //!
 //! # Example
@@ -48,6 +53,7 @@
 mod controller;
 mod error;
 mod montecarlo;
+mod robust;
 mod scenario;
 mod signal;
 mod simulate;
@@ -63,6 +69,9 @@ pub use crate::error::ScenarioError;
 pub use crate::montecarlo::{
     DIVERGED_PENALTY, MonteCarlo, MonteCarloSummary, RunInfo, SampleOutcome, SampleRecord, Shard,
     Stats, quantile, record_line,
+};
+pub use crate::robust::{
+    Objective, RobustCost, RobustFitness, RobustSettings, RobustTuneResult, tune_robust,
 };
 pub use crate::scenario::{
     ControllerConfig, ControllerKind, Evaluator, RealizationKind, Scenario, SwitchingKind,

@@ -251,6 +251,33 @@ pub fn tune<O: Observer + ?Sized>(
         ..controller.clone()
     };
     let fitness = TuningFitness::new(scenario.evaluator()?, settings.criterion);
+    let periods = fitness.evaluator().closed_loop().periods() as u64;
+    run_swarm(
+        controller.kind,
+        &fitness,
+        settings,
+        observer,
+        periods,
+        || fitness.simulated_periods(),
+    )
+}
+
+/// The swarm of [`tune`] on any fitness (also `robust::tune_robust`'s): `settings` over
+/// `kind`'s search box. `periods_per_evaluation` and `simulated_periods` fill the work
+/// counters of the result.
+pub(crate) fn run_swarm<F, O>(
+    kind: ControllerKind,
+    fitness: &F,
+    settings: &TuneSettings,
+    observer: &mut O,
+    periods_per_evaluation: u64,
+    simulated_periods: impl Fn() -> u64,
+) -> Result<TuneResult, ScenarioError>
+where
+    F: Fitness<Error = ScenarioError>,
+    O: Observer + ?Sized,
+{
+    let bounds = kind.search_bounds();
     let config = pso::Config::builder(bounds.iter().map(|b| (b.lower, b.upper)))
         .swarm_size(settings.particles)
         .max_generations(settings.generations)
@@ -259,11 +286,10 @@ pub fn tune<O: Observer + ?Sized>(
         .batch_size(settings.batch_size)
         .build()?;
     let start = Instant::now();
-    let result = Pso::new(config).run(&fitness, observer)?;
+    let result = Pso::new(config).run(fitness, observer)?;
     let wall_seconds = start.elapsed().as_secs_f64();
-    let periods = fitness.evaluator().closed_loop().periods() as u64;
     Ok(TuneResult {
-        controller: controller.kind,
+        controller: kind,
         bounds,
         gains: result.best_position,
         fitness: result.best_fitness,
@@ -275,8 +301,8 @@ pub fn tune<O: Observer + ?Sized>(
         stop_reason: result.stop_reason,
         seed: settings.seed,
         wall_seconds,
-        simulated_periods: fitness.simulated_periods(),
-        full_periods: periods.saturating_mul(result.evaluations as u64),
+        simulated_periods: simulated_periods(),
+        full_periods: periods_per_evaluation.saturating_mul(result.evaluations as u64),
     })
 }
 

@@ -1,0 +1,404 @@
+//! Robust tuning: a [`pso::Fitness`] that scores gains on the nominal scenario and over a fixed,
+//! seeded [`UncertaintySet`], so the swarm can trade nominal accuracy for margin.
+//!
+//! cost = nominal criterion + weight · objective(sample costs), where a sample's cost is its
+//! criterion (ISE by default) if it completed and [`DIVERGED_PENALTY`] + its partial criterion
+//! if it diverged, and the objective is the worst case, a quantile or mean + k·std.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use pso::{Evaluation, Fitness, Observer};
+
+use crate::tuning::run_swarm;
+use crate::{
+    ControllerConfig, Criterion, Cutoff, DIVERGED_PENALTY, Evaluator, Outcome, Scenario,
+    ScenarioError, TuneResult, TuneSettings, UncertaintySet, quantile,
+};
+
+/// How the sample costs of a candidate are reduced to one robust term.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Objective {
+    /// The largest sample cost.
+    Worst,
+    /// The q-quantile of the sample costs (linear interpolation, [`quantile`]); `q95` is 0.95.
+    Quantile(f64),
+    /// mean + k·std of the sample costs (population standard deviation).
+    MeanStd(f64),
+}
+
+impl Objective {
+    /// The 0.95-quantile.
+    pub const Q95: Self = Self::Quantile(0.95);
+
+    /// Checks the parameter: a quantile in [0, 1], k finite and >= 0.
+    ///
+    /// # Errors
+    /// [`ScenarioError::InvalidRobustSetting`].
+    pub fn validate(self) -> Result<Self, ScenarioError> {
+        match self {
+            Self::Quantile(q) if !(0.0..=1.0).contains(&q) => Err(setting(
+                "quantile",
+                q,
+                "a quantile must lie in [0, 1] (q95 is 0.95)",
+            )),
+            Self::MeanStd(k) if !(k.is_finite() && k >= 0.0) => Err(setting(
+                "std_weight",
+                k,
+                "k in mean + k·std must be finite and >= 0",
+            )),
+            other => Ok(other),
+        }
+    }
+
+    /// The robust term of `costs` (0 for none).
+    #[must_use]
+    pub fn of(self, costs: &[f64]) -> f64 {
+        if costs.is_empty() {
+            return 0.0;
+        }
+        match self {
+            Self::Worst => costs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            Self::Quantile(q) => {
+                let mut sorted = costs.to_vec();
+                sorted.sort_by(f64::total_cmp);
+                quantile(&sorted, q).unwrap_or(f64::NAN)
+            }
+            Self::MeanStd(k) => {
+                let n = costs.len() as f64;
+                let mean = costs.iter().sum::<f64>() / n;
+                let var = costs.iter().map(|c| (c - mean) * (c - mean)).sum::<f64>() / n;
+                mean + k * var.sqrt()
+            }
+        }
+    }
+
+    /// Whether the term never decreases when one cost increases (worst case, quantiles and the
+    /// plain mean), so partial costs give lower bounds and early abandon stays exact.
+    #[must_use]
+    pub fn monotone(self) -> bool {
+        match self {
+            Self::Worst | Self::Quantile(_) => true,
+            Self::MeanStd(k) => k == 0.0,
+        }
+    }
+}
+
+fn setting(name: &'static str, value: f64, reason: &'static str) -> ScenarioError {
+    ScenarioError::InvalidRobustSetting {
+        name,
+        value,
+        reason,
+    }
+}
+
+/// The cost of one candidate, split into its parts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobustCost {
+    /// The criterion on the nominal scenario.
+    pub nominal: f64,
+    /// The objective over the sample costs.
+    pub robust: f64,
+    /// nominal + weight · robust.
+    pub cost: f64,
+    /// Each sample's cost, in index order.
+    pub samples: Vec<f64>,
+}
+
+/// The robust tuning cost of a controller's gains: the nominal scenario and a fixed,
+/// pre-built list of sample scenarios ([`UncertaintySet::apply`]).
+///
+/// A nominal run that diverges is an error ([`ScenarioError::Diverged`], ranked +∞ by the
+/// swarm). A sample that diverges costs [`DIVERGED_PENALTY`] + its partial criterion. With a
+/// monotone objective ([`Objective::monotone`]) the fitness is [`Fitness::monotone`]: the
+/// nominal run, and under [`Objective::Worst`] every sample run, get a cutoff derived from the
+/// particle's personal best, and the candidate is abandoned as soon as a lower bound of its
+/// cost reaches it. The samples run in index order, so results do not depend on threads.
+#[derive(Debug)]
+pub struct RobustFitness {
+    nominal: Evaluator,
+    samples: Vec<Evaluator>,
+    objective: Objective,
+    weight: f64,
+    criterion: Criterion,
+    periods: AtomicU64,
+}
+
+impl RobustFitness {
+    /// The fitness of `scenario`'s controller kind and options over `set` (samples
+    /// `0 … set.samples() − 1`). The controller's gains must validate but are otherwise unused.
+    ///
+    /// # Errors
+    /// The scenario's or a sample's validation error; [`ScenarioError::InvalidRobustSetting`]
+    /// for a weight that is not finite and >= 0 or an invalid objective.
+    pub fn new(
+        scenario: &Scenario,
+        set: &UncertaintySet,
+        objective: Objective,
+        weight: f64,
+        criterion: Criterion,
+    ) -> Result<Self, ScenarioError> {
+        if !(weight.is_finite() && weight >= 0.0) {
+            return Err(setting(
+                "weight",
+                weight,
+                "the robust weight must be finite and >= 0",
+            ));
+        }
+        let samples = (0..set.samples())
+            .map(|i| set.apply(i, scenario).evaluator())
+            .collect::<Result<_, _>>()?;
+        Ok(Self {
+            nominal: scenario.evaluator()?,
+            samples,
+            objective: objective.validate()?,
+            weight,
+            criterion,
+            periods: AtomicU64::new(0),
+        })
+    }
+
+    /// Control periods simulated so far, over all evaluations.
+    #[must_use]
+    pub fn simulated_periods(&self) -> u64 {
+        self.periods.load(Ordering::Relaxed)
+    }
+
+    /// Control periods of one full evaluation: (1 + samples) × N.
+    #[must_use]
+    pub fn periods_per_evaluation(&self) -> u64 {
+        let runs = 1 + self.samples.len() as u64;
+        runs.saturating_mul(self.nominal.closed_loop().periods() as u64)
+    }
+
+    /// The full cost of `gains`, with its parts.
+    ///
+    /// # Errors
+    /// Invalid gains; [`ScenarioError::Diverged`] if the nominal run diverges.
+    pub fn breakdown(&self, gains: &[f64]) -> Result<RobustCost, ScenarioError> {
+        let nominal = self.nominal_cost(gains, None)?.value();
+        let samples = self
+            .samples
+            .iter()
+            .map(|s| self.sample_cost(s, gains, None).map(Evaluation::value))
+            .collect::<Result<Vec<_>, _>>()?;
+        let robust = self.objective.of(&samples);
+        Ok(RobustCost {
+            nominal,
+            robust,
+            cost: nominal + self.weight * robust,
+            samples,
+        })
+    }
+
+    fn run(
+        &self,
+        evaluator: &Evaluator,
+        gains: &[f64],
+        limit: Option<f64>,
+    ) -> Result<crate::Run, ScenarioError> {
+        let cutoff = match limit {
+            Some(l) if l.is_finite() => Some(Cutoff::new(self.criterion, l.max(0.0))?),
+            _ => None,
+        };
+        let run = evaluator.evaluate(gains, cutoff)?;
+        self.periods
+            .fetch_add(run.metrics.periods as u64, Ordering::Relaxed);
+        Ok(run)
+    }
+
+    fn nominal_cost(&self, gains: &[f64], limit: Option<f64>) -> Result<Evaluation, ScenarioError> {
+        let run = self.run(&self.nominal, gains, limit)?;
+        let value = run.metrics.get(self.criterion);
+        match run.outcome {
+            Outcome::Completed => Ok(Evaluation::Complete(value)),
+            Outcome::Abandoned { lower_bound, .. } => Ok(Evaluation::Abandoned { lower_bound }),
+            Outcome::Diverged { t, reason } => Err(ScenarioError::Diverged { t, reason }),
+        }
+    }
+
+    fn sample_cost(
+        &self,
+        sample: &Evaluator,
+        gains: &[f64],
+        limit: Option<f64>,
+    ) -> Result<Evaluation, ScenarioError> {
+        let run = self.run(sample, gains, limit)?;
+        let value = run.metrics.get(self.criterion);
+        Ok(match run.outcome {
+            Outcome::Completed => Evaluation::Complete(value),
+            Outcome::Abandoned { lower_bound, .. } => Evaluation::Abandoned { lower_bound },
+            Outcome::Diverged { .. } => Evaluation::Complete(DIVERGED_PENALTY + value),
+        })
+    }
+}
+
+impl Fitness for RobustFitness {
+    type Error = ScenarioError;
+
+    fn cost(&self, position: &[f64]) -> Result<f64, ScenarioError> {
+        self.cost_with_cutoff(position, f64::INFINITY)
+            .map(Evaluation::value)
+    }
+
+    fn monotone(&self) -> bool {
+        self.objective.monotone()
+    }
+
+    fn cost_with_cutoff(&self, position: &[f64], cutoff: f64) -> Result<Evaluation, ScenarioError> {
+        let bounded = cutoff.is_finite() && self.objective.monotone();
+        let nominal = match self.nominal_cost(position, bounded.then_some(cutoff))? {
+            Evaluation::Complete(v) => v,
+            abandoned @ Evaluation::Abandoned { .. } => return Ok(abandoned),
+        };
+        // Under the worst case, a sample whose partial cost exceeds this cannot beat the
+        // cutoff: its lower bound alone gives nominal + weight·partial > cutoff.
+        let sample_limit = (bounded && self.objective == Objective::Worst && self.weight > 0.0)
+            .then(|| (cutoff - nominal) / self.weight);
+        let n = self.samples.len();
+        let mut costs = Vec::with_capacity(n);
+        for sample in &self.samples {
+            match self.sample_cost(sample, position, sample_limit)? {
+                Evaluation::Complete(c) => costs.push(c),
+                Evaluation::Abandoned { lower_bound } => {
+                    return Ok(Evaluation::Abandoned {
+                        lower_bound: nominal + self.weight * lower_bound,
+                    });
+                }
+            }
+            if bounded && costs.len() < n {
+                // The samples not run yet cost at least 0.
+                let mut partial = costs.clone();
+                partial.resize(n, 0.0);
+                let lower_bound = nominal + self.weight * self.objective.of(&partial);
+                if lower_bound >= cutoff {
+                    return Ok(Evaluation::Abandoned { lower_bound });
+                }
+            }
+        }
+        Ok(Evaluation::Complete(
+            nominal + self.weight * self.objective.of(&costs),
+        ))
+    }
+}
+
+/// The robust part of a tuning: the set, the objective and the weight of the robust term.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobustSettings {
+    /// The fixed, seeded set the candidates are scored over.
+    pub set: UncertaintySet,
+    /// How the sample costs are reduced.
+    pub objective: Objective,
+    /// The weight of the robust term against the nominal criterion.
+    pub weight: f64,
+}
+
+/// What [`tune_robust`] found: the swarm's result and the best gains' cost split into parts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobustTuneResult {
+    /// The swarm's result; `fitness` is the robust cost.
+    pub tuning: TuneResult,
+    /// The best gains' nominal criterion, robust term and sample costs.
+    pub cost: RobustCost,
+}
+
+/// Tunes `controller`'s gains on `scenario` by the same swarm as [`crate::tune`] (same search
+/// box, settings, reproducibility), with the [`RobustFitness`] of `robust` as the cost.
+///
+/// # Errors
+/// As [`crate::tune`] and [`RobustFitness::new`].
+pub fn tune_robust<O: Observer + ?Sized>(
+    scenario: &Scenario,
+    controller: &ControllerConfig,
+    robust: &RobustSettings,
+    settings: &TuneSettings,
+    observer: &mut O,
+) -> Result<RobustTuneResult, ScenarioError> {
+    let bounds = controller.kind.search_bounds();
+    let mut scenario = scenario.clone();
+    scenario.controller = ControllerConfig {
+        gains: bounds.iter().map(|b| b.upper).collect(),
+        ..controller.clone()
+    };
+    let fitness = RobustFitness::new(
+        &scenario,
+        &robust.set,
+        robust.objective,
+        robust.weight,
+        settings.criterion,
+    )?;
+    let tuning = run_swarm(
+        controller.kind,
+        &fitness,
+        settings,
+        observer,
+        fitness.periods_per_evaluation(),
+        || fitness.simulated_periods(),
+    )?;
+    let cost = fitness.breakdown(&tuning.gains)?;
+    Ok(RobustTuneResult { tuning, cost })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Spread;
+
+    #[test]
+    fn objectives_by_hand() {
+        let c = [4.0, 1.0, 3.0, 2.0];
+        assert_eq!(Objective::Worst.of(&c), 4.0);
+        // Sorted 1, 2, 3, 4: h = 3·0.5 = 1.5 → 2.5.
+        assert_eq!(Objective::Quantile(0.5).of(&c), 2.5);
+        // mean 2.5, population variance 1.25.
+        assert_eq!(Objective::MeanStd(2.0).of(&c), 2.5 + 2.0 * 1.25f64.sqrt());
+        assert_eq!(Objective::Worst.of(&[]), 0.0);
+        assert!(Objective::Quantile(1.5).validate().is_err());
+        assert!(Objective::MeanStd(-1.0).validate().is_err());
+        assert!(Objective::MeanStd(0.0).monotone() && !Objective::MeanStd(1.0).monotone());
+    }
+
+    fn fitness(objective: Objective) -> RobustFitness {
+        let mut scenario = Scenario::paper();
+        scenario.simulation.horizon = 1.0;
+        let set = UncertaintySet::new(3, 5)
+            .unwrap()
+            .with_output(Spread::uniform(-0.05, 0.05).unwrap());
+        RobustFitness::new(&scenario, &set, objective, 1.0, Criterion::Ise).unwrap()
+    }
+
+    #[test]
+    fn early_abandon_is_a_lower_bound_and_full_cost_matches_breakdown() {
+        let paper = [42.02, 90.68, 0.89, 0.34, 0.0013];
+        for objective in [Objective::Worst, Objective::Q95, Objective::MeanStd(1.0)] {
+            let f = fitness(objective);
+            let parts = f.breakdown(&paper).unwrap();
+            assert_eq!(parts.samples.len(), 3);
+            assert_eq!(f.cost(&paper).unwrap(), parts.cost);
+            assert_eq!(parts.cost, parts.nominal + parts.robust);
+            let half = parts.cost / 2.0;
+            // A monotone objective may stop early with a valid lower bound (the worst case
+            // does here); otherwise the evaluation is the full cost.
+            match f.cost_with_cutoff(&paper, half).unwrap() {
+                Evaluation::Abandoned { lower_bound } if objective.monotone() => {
+                    assert!(lower_bound >= half && lower_bound <= parts.cost);
+                }
+                Evaluation::Complete(c) if objective != Objective::Worst => {
+                    assert_eq!(c, parts.cost);
+                }
+                other => panic!("{objective:?}: {other:?}"),
+            }
+        }
+        let bad = UncertaintySet::new(1, 0).unwrap();
+        assert!(matches!(
+            RobustFitness::new(
+                &Scenario::paper(),
+                &bad,
+                Objective::Worst,
+                -1.0,
+                Criterion::Ise
+            ),
+            Err(ScenarioError::InvalidRobustSetting { .. })
+        ));
+    }
+}
