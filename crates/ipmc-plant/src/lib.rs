@@ -60,4 +60,4 @@ pub use crate::error::PlantError;
 pub use crate::operators::{
     Denominator, InputController, Numerator, NumeratorUncertainty, OutputController,
 };
-pub use crate::params::{Parameters, Plant};
+pub use crate::params::{OutputAndGain, Parameters, Plant};

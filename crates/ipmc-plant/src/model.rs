@@ -72,6 +72,30 @@ pub fn sqrt_g_over_g_prime(x: f64) -> f64 {
     big_g(x).sqrt() / big_g_prime(x)
 }
 
+/// √G(x) and √G(x)/G′(x) together, for the simulator's hot loop: the values of
+/// `big_g(x).sqrt()` and [`sqrt_g_over_g_prime`] (to about 1e-15 relative) from one `exp`,
+/// one `ln`, one `sqrt` and two divisions.
+///
+/// Below [`SERIES_LIMIT`] it *is* those two functions (the series, bit for bit). Above it, with
+/// e = e^{−x}, t = 1 − e and q = x/t: φ = q·e, ln φ = ln q − x (one log instead of `ln x` and
+/// `ln_1p(−e)`), G = φ − ln φ − 1 and G′ = (1 − φ)(x + φ − 1)/x (the `exp_m1` of [`phi`] is
+/// t/e), so √G/G′ = √G · x/((1 − φ)(x + φ − 1)) with a single division, which cannot overflow
+/// for large x.
+#[inline]
+#[must_use]
+pub fn sqrt_g_and_ratio(x: f64) -> (f64, f64) {
+    if x.abs() < SERIES_LIMIT {
+        return (big_g(x).sqrt(), sqrt_g_over_g_prime(x));
+    }
+    let e = (-x).exp();
+    let t = 1.0 - e;
+    let q = x / t;
+    let phi = q * e;
+    let g = phi - (q.ln() - x) - 1.0;
+    let sqrt_g = g.sqrt();
+    (sqrt_g, sqrt_g * (x / ((1.0 - phi) * (x + phi - 1.0))))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -131,5 +155,60 @@ mod tests {
             1.249_999_982_638_889_3e-7,
             max_relative = 1e-12
         );
+    }
+
+    #[test]
+    fn fused_form_matches_the_separate_functions() {
+        let mut xs = vec![
+            0.0,
+            1e-300,
+            1e-200,
+            1e-150,
+            1e-100,
+            1e-8,
+            1e-3,
+            0.1,
+            SERIES_LIMIT * (1.0 - 1e-15),
+            SERIES_LIMIT,
+            SERIES_LIMIT * (1.0 + 1e-15),
+            0.500_000_1,
+            0.7,
+            1.0,
+            2.0,
+            10.0,
+            36.0,
+            40.0,
+            100.0,
+            700.0,
+            745.0,
+            800.0,
+            1e6,
+            1e300,
+        ];
+        // A dense sweep over the operating range and past the switch.
+        xs.extend((1..=20_000).map(|i| f64::from(i) * 1e-3));
+        for x in xs {
+            let (sqrt_g, ratio) = sqrt_g_and_ratio(x);
+            let (g_ref, ratio_ref) = (big_g(x).sqrt(), sqrt_g_over_g_prime(x));
+            for (fused, reference) in [(sqrt_g, g_ref), (ratio, ratio_ref)] {
+                assert!(fused.is_finite(), "x = {x}");
+                if reference == 0.0 {
+                    assert_eq!(fused, 0.0, "x = {x}");
+                } else {
+                    let relative = (fused - reference).abs() / reference.abs();
+                    assert!(
+                        relative <= 1e-12,
+                        "x = {x}: {fused} vs {reference} ({relative:e})"
+                    );
+                }
+            }
+            if x < SERIES_LIMIT {
+                assert_eq!(
+                    (sqrt_g, ratio),
+                    (g_ref, ratio_ref),
+                    "series below the switch"
+                );
+            }
+        }
     }
 }

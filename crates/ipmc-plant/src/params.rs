@@ -118,6 +118,17 @@ impl Parameters {
     }
 }
 
+/// What [`Plant::output_and_gain`] returns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutputAndGain {
+    /// y = N(x) (Eq. 17).
+    pub output: f64,
+    /// K(x) \[1/s\] (Eq. 16).
+    pub gain: f64,
+    /// √G(x), for the output uncertainty Δ·√G(x) of Eq. (19).
+    pub sqrt_g: f64,
+}
+
 /// The IPMC model of Eq. (16) with the sign of SPEC §1:
 /// `ẋ = K(x)·(a·u − x) + d`, `y = N(x)`.
 ///
@@ -237,6 +248,21 @@ impl Plant {
         self.n_coeff * model::big_g(x).sqrt()
     }
 
+    /// N(x), K(x) and √G(x) from one fused evaluation ([`model::sqrt_g_and_ratio`]): the
+    /// simulator's hot loop needs y = N(x_k) and K(x_k) of the first RK4 stage at the same x.
+    /// Agrees with [`Plant::output`] and [`Plant::gain_k`] to about 1e-15 relative (a test
+    /// holds it to 1e-12), bit for bit below [`model::SERIES_LIMIT`].
+    #[inline]
+    #[must_use]
+    pub fn output_and_gain(&self, x: f64) -> OutputAndGain {
+        let (sqrt_g, ratio) = model::sqrt_g_and_ratio(x);
+        OutputAndGain {
+            output: self.n_coeff * sqrt_g,
+            gain: self.k_coeff * ratio,
+            sqrt_g,
+        }
+    }
+
     /// dN/dx, the output's sensitivity to the state. `K(x)·N′(x) = 1/κ` for every x.
     #[must_use]
     pub fn output_derivative(&self, x: f64) -> f64 {
@@ -290,6 +316,29 @@ impl Plant {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    #[test]
+    fn fused_output_and_gain_match() {
+        let p = Plant::default();
+        for x in [
+            0.0,
+            1e-300,
+            1e-8,
+            0.3,
+            0.5,
+            0.500_000_1,
+            1.0,
+            3.7,
+            10.0,
+            40.0,
+            700.0,
+        ] {
+            let f = p.output_and_gain(x);
+            assert_relative_eq!(f.output, p.output(x), max_relative = 1e-12);
+            assert_relative_eq!(f.gain, p.gain_k(x), max_relative = 1e-12);
+            assert_relative_eq!(f.sqrt_g, model::big_g(x).sqrt(), max_relative = 1e-12);
+        }
+    }
 
     #[test]
     fn spec_spot_values() {

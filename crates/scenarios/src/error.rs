@@ -25,10 +25,15 @@ pub enum ScenarioError {
     )]
     InvalidHorizon(f64),
     /// Zero RK4 sub-steps per control period.
-    #[error("substeps (RK4 steps per control period) must be at least 1, got {0}")]
+    #[error(
+        "substeps (RK4 steps per control period) must be at least 1, got {0}; the paper uses 1"
+    )]
     InvalidSubsteps(u32),
     /// A controller gain is negative or not finite.
-    #[error("{controller} gain `{name}` must be finite and >= 0, got {value}")]
+    #[error(
+        "{controller} gain `{name}` must be finite and >= 0, got {value}; give a non-negative \
+         number"
+    )]
     InvalidGain {
         /// The controller (`pi-rrcf`, `pid`).
         controller: &'static str,
@@ -50,7 +55,10 @@ pub enum ScenarioError {
         got: usize,
     },
     /// A filter time constant (τ of PI-RRCF `measured`, τ_d of PID) is not positive and finite.
-    #[error("filter time constant `{name}` must be positive and finite (seconds), got {value}")]
+    #[error(
+        "filter time constant `{name}` must be positive and finite (seconds), got {value}; \
+         the defaults are tau = 0.05 and derivative_filter = 0.01"
+    )]
     InvalidTimeConstant {
         /// `tau` or `derivative_filter`.
         name: &'static str,

@@ -1,14 +1,18 @@
 //! The `scenarios` integration tests: the paper's closed-loop results (SPEC §4 self-check,
 //! Figs. 10, 11, 13), model uncertainty, integration convergence, PSO tuning and the command
-//! line.
+//! line; `validation`, `divergence` and `invocation` show that bad input, numerical faults and
+//! failed writes are reported and lose nothing (issue 7).
 
 #![allow(clippy::unwrap_used, clippy::print_stdout)]
 
 mod cli;
+mod divergence;
+mod invocation;
 mod paper;
 mod properties;
 mod tuning;
 mod uncertainty;
+mod validation;
 
 use ismc::{IsmcGains, OddPower, Switching};
 use scenarios::{IsmcRrcf, Run, Sample, Scenario};

@@ -47,11 +47,19 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
         Err(e) => {
+            // clap's message up to its usage block, on one line: a missing argument is
+            // named on the line after "the following required arguments were not provided:".
             let rendered = e.render().to_string();
-            let line = rendered
+            let message: Vec<&str> = rendered
                 .lines()
-                .next()
-                .unwrap_or("error: invalid arguments");
+                .map(str::trim)
+                .take_while(|l| !l.is_empty() && !l.starts_with("Usage:"))
+                .collect();
+            let line = if message.is_empty() {
+                "error: invalid arguments".to_owned()
+            } else {
+                message.join(" ")
+            };
             eprintln!("{line} (see `scenarios --help`)");
             return ExitCode::from(2);
         }
