@@ -5,6 +5,7 @@
 
 #![allow(clippy::print_stderr)]
 
+mod montecarlo;
 mod simulate;
 mod tune;
 
@@ -27,6 +28,10 @@ enum Command {
     Simulate(simulate::Args),
     /// Tune a controller's gains by PSO (SPEC §5); the result as JSON.
     Tune(tune::Args),
+    /// Run a controller over a seeded uncertainty set (or one shard of it); records as JSONL.
+    Montecarlo(montecarlo::Args),
+    /// Merge `montecarlo --shard` record files into the summary of the whole run.
+    Merge(montecarlo::MergeArgs),
 }
 
 /// An error for the user: printed as one line.
@@ -43,7 +48,9 @@ fn main() -> ExitCode {
             };
         }
         Err(e) if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
-            eprintln!("error: missing subcommand (simulate, tune); see `scenarios --help`");
+            eprintln!(
+                "error: missing subcommand (simulate, tune, montecarlo, merge); see `scenarios --help`"
+            );
             return ExitCode::from(2);
         }
         Err(e) => {
@@ -67,6 +74,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(&args),
         Command::Tune(args) => tune::run(&args),
+        Command::Montecarlo(args) => montecarlo::run(&args),
+        Command::Merge(args) => montecarlo::merge(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,191 @@
+//! `scenarios montecarlo` (one controller over an uncertainty set, or a shard of it) and
+//! `scenarios merge` (shard records → the summary of the whole run).
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use clap::ValueEnum;
+use scenarios::{
+    ControllerConfig, ControllerKind, MonteCarlo, MonteCarloSummary, SampleRecord, Scenario, Shard,
+    UncertaintySet, record_line,
+};
+
+use crate::CliError;
+
+/// Run a controller over the seeded uncertainty set of a scenario file (Monte Carlo).
+#[derive(Debug, clap::Args)]
+pub(crate) struct Args {
+    /// Scenario TOML file with an `[uncertainty_set]` section (e.g. scenarios/robust.toml).
+    #[arg(long, value_name = "FILE")]
+    set: PathBuf,
+    /// The controller; default the file's. A different one needs --gains.
+    #[arg(long, value_enum)]
+    controller: Option<Kind>,
+    /// Gains, comma separated: ismc-rrcf k,ξ,μ,c,δ; pi-rrcf Kp,Ki; pid Kp,Ki,Kd.
+    #[arg(long, value_delimiter = ',', num_args = 1.., allow_negative_numbers = true)]
+    gains: Option<Vec<f64>>,
+    /// Number of samples; default the set's `samples`.
+    #[arg(long)]
+    samples: Option<usize>,
+    /// Seed of the set; default the set's `seed`.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Evaluate only shard I of N (0-based): samples I·n/N … (I+1)·n/N − 1. Needs --out.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<Shard>,
+    /// Horizon [s]; default the file's.
+    #[arg(long, allow_negative_numbers = true)]
+    horizon: Option<f64>,
+    /// Worker threads; default all cores. The results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Write the per-sample records here, one JSON line per sample (atomically).
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+    /// Write the summary here as JSON (atomically); without it, an unsharded run prints the
+    /// summary on stdout.
+    #[arg(long, value_name = "FILE")]
+    summary: Option<PathBuf>,
+}
+
+/// Merge the record files of `montecarlo --shard` runs into the summary of the whole run.
+#[derive(Debug, clap::Args)]
+pub(crate) struct MergeArgs {
+    /// The shards' JSONL files (all of them, any order).
+    #[arg(required = true, value_name = "PART")]
+    parts: Vec<PathBuf>,
+    /// Write the summary here as JSON (atomically); default stdout.
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Kind {
+    IsmcRrcf,
+    PiRrcf,
+    Pid,
+}
+
+/// The scenario and set of a set file: `[uncertainty_set]` is required.
+pub(crate) fn load_set(path: &Path) -> Result<(Scenario, UncertaintySet), CliError> {
+    let scenario = Scenario::load(path)?;
+    let set = scenario.uncertainty_set.clone().ok_or_else(|| {
+        format!(
+            "{} has no [uncertainty_set] section; see scenarios/robust.toml",
+            path.display()
+        )
+    })?;
+    Ok((scenario, set))
+}
+
+/// A rayon pool of `threads` workers (default: all cores).
+pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(threads) = threads {
+        if threads == 0 {
+            return Err("--threads must be at least 1".into());
+        }
+        builder = builder.num_threads(threads);
+    }
+    Ok(builder.build()?)
+}
+
+pub(crate) fn run(args: &Args) -> Result<(), CliError> {
+    let (mut scenario, mut set) = load_set(&args.set)?;
+    if let Some(kind) = args.controller {
+        let kind = match kind {
+            Kind::IsmcRrcf => ControllerKind::IsmcRrcf,
+            Kind::PiRrcf => ControllerKind::PiRrcf,
+            Kind::Pid => ControllerKind::Pid,
+        };
+        if kind != scenario.controller.kind {
+            let gains = args.gains.clone().ok_or_else(|| {
+                format!(
+                    "--controller {} differs from the file's `{}`: give its --gains",
+                    kind.name(),
+                    scenario.controller.kind.name()
+                )
+            })?;
+            scenario.controller = ControllerConfig::new(kind, gains);
+        }
+    }
+    if let Some(gains) = &args.gains {
+        scenario.controller.gains.clone_from(gains);
+    }
+    if let Some(horizon) = args.horizon {
+        scenario.simulation.horizon = horizon;
+    }
+    if let Some(samples) = args.samples {
+        set = set.with_samples(samples)?;
+    }
+    if let Some(seed) = args.seed {
+        set = set.with_seed(seed);
+    }
+    if args.shard.is_some() && args.out.is_none() {
+        return Err("--shard needs --out FILE for its records".into());
+    }
+    if args.shard.is_some() && args.summary.is_some() {
+        return Err(
+            "a shard's summary would be partial: merge the shards' --out files with \
+                    `scenarios merge`"
+                .into(),
+        );
+    }
+    let mc = MonteCarlo::new(&scenario, &set)?;
+    let range = args
+        .shard
+        .map_or(0..set.samples(), |shard| shard.range(set.samples()));
+    let records = pool(args.threads)?.install(|| mc.run(range))?;
+    if let Some(path) = &args.out {
+        write_records(path, mc.run_info(), &records)?;
+    }
+    if args.shard.is_none() {
+        let summary = MonteCarloSummary::new(mc.run_info().clone(), &records)?;
+        write_summary(args.summary.as_deref(), &summary)?;
+    }
+    Ok(())
+}
+
+pub(crate) fn merge(args: &MergeArgs) -> Result<(), CliError> {
+    let mut texts = Vec::with_capacity(args.parts.len());
+    for path in &args.parts {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        texts.push((path.display().to_string(), text));
+    }
+    let summary = MonteCarloSummary::merge(
+        texts
+            .iter()
+            .map(|(name, text)| (name.as_str(), text.as_str())),
+    )?;
+    write_summary(args.out.as_deref(), &summary)
+}
+
+fn write_records(
+    path: &Path,
+    run: &scenarios::RunInfo,
+    records: &[SampleRecord],
+) -> Result<(), CliError> {
+    let lines = records
+        .iter()
+        .map(|r| record_line(run, r))
+        .collect::<Result<Vec<_>, _>>()?;
+    crate::write_atomically(path, |w| {
+        for line in &lines {
+            writeln!(w, "{line}")?;
+        }
+        Ok(())
+    })
+}
+
+/// The summary as pretty JSON: to `path` atomically, or stdout.
+fn write_summary(path: Option<&Path>, summary: &MonteCarloSummary) -> Result<(), CliError> {
+    let text = serde_json::to_string_pretty(summary)?;
+    match path {
+        Some(path) => crate::write_atomically(path, |w| writeln!(w, "{text}")),
+        None => {
+            let mut stdout = std::io::stdout().lock();
+            writeln!(stdout, "{text}")?;
+            Ok(())
+        }
+    }
+}
