@@ -140,6 +140,12 @@ proptest! {
             ] {
                 prop_assert!(v.is_finite() && v >= 0.0, "x = {}: {}", x, v);
             }
+            // The fused hot-loop form agrees with the separate functions.
+            let fused = plant.output_and_gain(x);
+            for (a, b) in [(fused.output, plant.output(x)), (fused.gain, plant.gain_k(x))] {
+                prop_assert!(a.is_finite() && (a - b).abs() <= 1e-12 * b.abs(), "x = {}: {} vs {}", x, a, b);
+            }
+            prop_assert!(fused.sqrt_g.is_finite() && fused.sqrt_g >= 0.0);
         }
     }
 
