@@ -81,8 +81,10 @@ pub fn default_out() -> PathBuf {
 /// Any failure of a simulation or tuning, or of writing a file, as one [`Error`].
 pub fn run(args: &FiguresArgs, progress: &mut dyn FnMut(&str)) -> Result<FiguresReport, Error> {
     let start = Instant::now();
-    let data = compute::compute(args.seed, args.quick, progress)?;
     let out = args.out.clone().unwrap_or_else(default_out);
+    // Fail before the long computation if the output directory cannot be made.
+    output::create_dir(&out)?;
+    let data = compute::compute(args.seed, args.quick, progress)?;
     let docs = (!args.quick && args.out.is_none()).then(|| project_root().join("docs"));
     progress(&format!("writing {}", out.display()));
     let (files, claims) = write_all(&data, &out, docs.as_deref(), &args.command())?;
@@ -191,27 +193,31 @@ pub(crate) fn write_all(
             "Fig. 9 — tracking with ISMC-RRCF (sat, Δ = 0.05), nominal",
             &data.fig09,
             false,
+            (9.98, 10.1),
         ),
         (
             "fig10_sign",
             "Fig. 10 — ISMC-RRCF with sign(·), nominal",
             &data.fig10,
             false,
+            (15.0, 15.05),
         ),
         (
             "fig11_boundary_layer",
             "Fig. 11 — boundary-layer thickness Δ, tuned gains, nominal",
             &data.fig11,
             false,
+            (9.98, 10.1),
         ),
         (
             "fig12_comparison",
             "Fig. 12 — PID, PI-RRCF and ISMC-RRCF with disturbance",
             &data.fig12,
             true,
+            (11.9, 13.6),
         ),
     ];
-    for (stem, _, runs, _) in &tracking {
+    for (stem, _, runs, _, _) in &tracking {
         write_trajectories(&wrote(&format!("{stem}.csv")), runs.iter(), f64::INFINITY)?;
     }
     write_trajectories(
@@ -237,13 +243,14 @@ pub(crate) fn write_all(
             paper: &paper,
         },
     )];
-    for (stem, title, runs, disturbed) in &tracking {
+    for (stem, title, runs, disturbed, zoom) in &tracking {
         pictures.push((
             stem,
             Picture::Tracking(TrackingPlot {
                 title,
                 runs,
                 disturbed: *disturbed,
+                zoom: *zoom,
             }),
         ));
     }
@@ -344,6 +351,7 @@ pub(crate) mod tests {
             gains: NamedGains::new(&ISMC_GAINS, &[30.0, 80.0, 0.5, 1.0, 0.005]),
             metrics,
             outcome: "completed".into(),
+            completed: true,
             samples,
         }
     }
@@ -377,6 +385,7 @@ pub(crate) mod tests {
             ],
             swarm_size: 20,
             evaluations: 420,
+            wall_seconds: 0.0,
             history,
         };
         let run = |name: &str, tau, chatter| synthetic_run(name, tau, chatter, true, n);
@@ -406,6 +415,7 @@ pub(crate) mod tests {
             seed: 1,
             quick: true,
             scenario: "synthetic".into(),
+            ts: 1e-3,
             ismc_tuning,
             baseline_tunings: Vec::new(),
             paper_gains: NamedGains::new(&ISMC_GAINS, &[42.02, 90.68, 0.89, 0.34, 0.0013]),

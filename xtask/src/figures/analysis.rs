@@ -11,15 +11,24 @@ pub fn period(samples: &[Sample]) -> Option<f64> {
     }
 }
 
-/// ISE = Σ e_k²·Ts over the periods with t₀ ≤ t_k < t₁ (SPEC §4).
-pub fn ise_between(samples: &[Sample], t0: f64, t1: f64) -> f64 {
+/// ISE = Σ e_k²·Ts over the periods with t₀ ≤ t_k < t₁ (SPEC §4), leaving out the first
+/// `settle` seconds after every change of the reference: the error a disturbance causes,
+/// without the step transients.
+pub fn settled_ise_between(samples: &[Sample], t0: f64, t1: f64, settle: f64) -> f64 {
     let ts = period(samples).unwrap_or(0.0);
-    samples
-        .iter()
-        .filter(|s| s.t >= t0 && s.t < t1)
-        .map(|s| s.e * s.e)
-        .sum::<f64>()
-        * ts
+    let mut last_step = f64::NEG_INFINITY;
+    let mut previous_r = None;
+    let mut sum = 0.0;
+    for s in samples {
+        if previous_r.is_some_and(|r| r != s.r) {
+            last_step = s.t;
+        }
+        previous_r = Some(s.r);
+        if s.t >= t0 && s.t < t1 && s.t - last_step >= settle {
+            sum += s.e * s.e;
+        }
+    }
+    sum * ts
 }
 
 /// The chattering index of a run: the total variation of u per second,
@@ -92,9 +101,43 @@ mod tests {
     fn windowed_ise_is_a_rectangle_sum() {
         let r = run(2000, |t| (if t < 1.0 { 0.1 } else { 0.2 }, 0.0, None));
         assert_relative_eq!(period(&r).unwrap(), 1e-3);
-        assert_relative_eq!(ise_between(&r, 0.0, 1.0), 0.01, max_relative = 1e-12);
-        assert_relative_eq!(ise_between(&r, 1.0, 2.0), 0.04, max_relative = 1e-12);
-        assert_relative_eq!(ise_between(&r, 0.0, 9.0), 0.05, max_relative = 1e-12);
+        assert_relative_eq!(
+            settled_ise_between(&r, 0.0, 1.0, 0.0),
+            0.01,
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(
+            settled_ise_between(&r, 1.0, 2.0, 0.0),
+            0.04,
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(
+            settled_ise_between(&r, 0.0, 9.0, 0.0),
+            0.05,
+            max_relative = 1e-12
+        );
+    }
+
+    #[test]
+    fn settled_ise_skips_the_step_transients() {
+        // r steps from 0.2 to 0.5 at t = 1 s (see `run`: r is 0.2 throughout, so patch it).
+        let mut r = run(3000, |t| {
+            (if (1.0..1.5).contains(&t) { 1.0 } else { 0.01 }, 0.0, None)
+        });
+        for s in r.iter_mut().filter(|s| s.t >= 1.0) {
+            s.r = 0.5;
+        }
+        // Without the first 0.5 s after the step only the 0.01 error counts: 2.5 s of it.
+        assert_relative_eq!(
+            settled_ise_between(&r, 0.0, 3.0, 0.5),
+            2.5e-4,
+            max_relative = 1e-9
+        );
+        assert_relative_eq!(
+            settled_ise_between(&r, 0.0, 3.0, 0.0),
+            2.5e-4 + 0.5,
+            max_relative = 1e-9
+        );
     }
 
     #[test]

@@ -22,6 +22,8 @@ const CHATTER_RATIO: f64 = 10.0;
 const PULSE: (f64, f64) = (12.0, 20.0);
 /// The model-uncertainty window of SPEC §4.
 const UNCERTAINTY: (f64, f64) = (25.0, 50.0);
+/// The step transient left out of the accuracy comparison [s].
+const SETTLE: f64 = 1.0;
 /// The recovery band: this fraction of the largest peak deviation among the compared runs.
 const RECOVERY_BAND: f64 = 0.05;
 
@@ -190,9 +192,14 @@ fn tracking(data: &FigureData) -> Claim {
         let Some(run) = find(&data.fig09, name) else {
             return unchecked("Fig. 9", paper, name);
         };
-        let worst = settled_error(run);
-        ok &= worst <= TRACKING_TOLERANCE;
-        parts.push(format!("{name}: max |e|/r = {:.2e}", worst));
+        if run.completed {
+            let worst = settled_error(run);
+            ok &= worst <= TRACKING_TOLERANCE;
+            parts.push(format!("{name}: max |e|/r = {worst:.2e}"));
+        } else {
+            ok = false;
+            parts.push(format!("{name}: {}", run.outcome));
+        }
     }
     Claim {
         source: "Fig. 9",
@@ -218,7 +225,23 @@ fn sign_chatters(data: &FigureData) -> Claim {
         let (Some(a), Some(b)) = (find(&data.fig10, sign), find(&data.fig09, sat)) else {
             return unchecked("Fig. 10", paper, sign);
         };
-        let (ca, cb) = (analysis::chattering(a), analysis::chattering(b));
+        if !b.completed {
+            ok = false;
+            parts.push(format!("{sat}: {}", b.outcome));
+            continue;
+        }
+        let cb = analysis::chattering(b);
+        if !a.completed {
+            // Worse than any accuracy: the run leaves the plant's domain.
+            parts.push(format!(
+                "{sign}: {} (sat: {} V/s, ISE {})",
+                a.outcome,
+                n(cb),
+                n(b.metrics.ise)
+            ));
+            continue;
+        }
+        let ca = analysis::chattering(a);
         ok &= ca >= CHATTER_RATIO * cb && a.metrics.ise > b.metrics.ise;
         parts.push(format!(
             "{sign}: chattering {} V/s, ISE {} vs {sat}: {} V/s, ISE {}",
@@ -234,7 +257,8 @@ fn sign_chatters(data: &FigureData) -> Claim {
         ours: parts.join("; "),
         criterion: format!(
             "for the tuned and the paper's gains: chattering index (total variation of u per \
-             second) ≥ {CHATTER_RATIO}× that of sat Δ = 0.05, and a larger ISE"
+             second) ≥ {CHATTER_RATIO}× that of sat Δ = 0.05 and a larger ISE, or the sign(·) \
+             run diverges"
         ),
         verdict: Verdict::from_bool(ok),
     }
@@ -249,7 +273,12 @@ fn boundary_layer(data: &FigureData) -> Claim {
         let Some(run) = find(&data.fig11, &name) else {
             return unchecked("Fig. 11", paper, &name);
         };
-        rows.push((delta, analysis::chattering(run), run.metrics.ise));
+        let chattering = if run.completed {
+            analysis::chattering(run)
+        } else {
+            f64::INFINITY
+        };
+        rows.push((delta, chattering, run.ise()));
     }
     let chatter_falls = rows.windows(2).all(|w| w[1].1 < w[0].1);
     let ise_rises = rows.windows(2).skip(1).all(|w| w[1].2 > w[0].2);
@@ -338,6 +367,15 @@ fn finite_time(data: &FigureData) -> Claim {
     }
 }
 
+/// `series value, …` with four significant digits.
+fn listing(runs: &[&Run], values: &[f64]) -> String {
+    runs.iter()
+        .zip(values)
+        .map(|(r, v)| format!("{} {}", r.series, n(*v)))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// The three runs of Fig. 12, ISMC first.
 fn comparison(data: &FigureData) -> Result<[&Run; 3], &'static str> {
     let get = |name| find(&data.fig12, name).ok_or(name);
@@ -354,28 +392,31 @@ fn accuracy(data: &FigureData) -> Claim {
         Ok(r) => r,
         Err(missing) => return unchecked("Fig. 12", paper, missing),
     };
-    let window: Vec<f64> = runs
+    let settled: Vec<f64> = runs
         .iter()
-        .map(|r| analysis::ise_between(&r.samples, UNCERTAINTY.0, UNCERTAINTY.1))
+        .map(|r| {
+            if r.completed {
+                analysis::settled_ise_between(&r.samples, UNCERTAINTY.0, UNCERTAINTY.1, SETTLE)
+            } else {
+                f64::INFINITY
+            }
+        })
         .collect();
-    let ismc = window[0];
+    let whole: Vec<f64> = runs.iter().map(|r| r.ise()).collect();
     Claim {
         source: "Fig. 12",
         paper: paper.into(),
         ours: format!(
-            "ISE over 25–50 s: {}; over the whole run: {}",
-            runs.iter()
-                .zip(&window)
-                .map(|(r, w)| format!("{} {}", r.series, n(*w)))
-                .collect::<Vec<_>>()
-                .join(", "),
-            runs.iter()
-                .map(|r| format!("{} {}", r.series, n(r.metrics.ise)))
-                .collect::<Vec<_>>()
-                .join(", ")
+            "ISE over 25–50 s without the {SETTLE} s after each step: {}; whole run: {}",
+            listing(&runs, &settled),
+            listing(&runs, &whole)
         ),
-        criterion: "ISMC-RRCF has the smallest ISE over 25–50 s (d = 0.02·sin t)".into(),
-        verdict: Verdict::from_bool(window[1..].iter().all(|&w| ismc < w)),
+        criterion: format!(
+            "ISMC-RRCF has the smallest ISE over 25–50 s (d = 0.02·sin t), leaving out the first \
+             {SETTLE} s after each reference step (whose one-period jump every causal controller \
+             pays)"
+        ),
+        verdict: Verdict::from_bool(settled[1..].iter().all(|&w| settled[0] < w)),
     }
 }
 
@@ -394,7 +435,14 @@ fn disturbance_response(data: &FigureData) -> Claim {
     let ts = analysis::period(&runs[0].samples).unwrap_or(0.0);
     let recovery: Vec<f64> = deviations
         .iter()
-        .map(|d| analysis::recovery_time(d, PULSE.0, ts, band))
+        .zip(&runs)
+        .map(|(d, r)| {
+            if r.completed {
+                analysis::recovery_time(d, PULSE.0, ts, band)
+            } else {
+                f64::INFINITY
+            }
+        })
         .collect();
     let ismc_key = (recovery[0], peaks[0]);
     let fastest = (1..runs.len())

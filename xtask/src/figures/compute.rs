@@ -3,10 +3,10 @@
 //! that runs them; it fills the plain structs of [`super::data`].
 
 use ismc::{IsmcGains, OddPower, reaching_time_bound};
-use pso::{Config, Evaluation, Fitness, Pso, Recorder};
+use pso::Recorder;
 use scenarios::{
-    ControllerConfig, ControllerKind, Criterion, Cutoff, Evaluator, Outcome, Scenario,
-    ScenarioError, SwitchingKind, convergence_time,
+    ControllerConfig, ControllerKind, Outcome, Scenario, ScenarioError, SwitchingKind,
+    TuneSettings, convergence_time,
 };
 
 use super::data::{
@@ -15,23 +15,15 @@ use super::data::{
 };
 use crate::Error;
 
-/// The PSO budget of `--quick`: a small swarm for a few generations (CI only).
-const QUICK_SWARM: usize = 8;
+/// The PSO budget of `--quick`: the paper's swarm for a few generations (CI only).
+const QUICK_SWARM: usize = 20;
 /// Generations of `--quick`.
-const QUICK_GENERATIONS: usize = 3;
+const QUICK_GENERATIONS: usize = 2;
 /// The window of Fig. 13 [s].
 const FIG13_WINDOW: f64 = 1.0;
 /// Fig. 13's convergence band, as a fraction of |s(0)|.
 const CONVERGENCE_BAND: f64 = 0.01;
 
-/// The search box of SPEC §5 for k, ξ, μ, c, δ.
-const ISMC_BOUNDS: [(&str, f64, f64); 5] = [
-    ("reaching_gain", 1.0, 60.0),
-    ("switching_gain", 1.0, 100.0),
-    ("terminal_gain", 0.01, 1.0),
-    ("surface_gain", 0.1, 20.0),
-    ("integral_gain", 0.001, 0.01),
-];
 /// PID's gains.
 const PID_GAINS: [(&str, &str); 3] = [
     ("proportional_gain", "Kp"),
@@ -40,91 +32,43 @@ const PID_GAINS: [(&str, &str); 3] = [
 ];
 /// PI-RRCF's gains.
 const PI_GAINS: [(&str, &str); 2] = [("proportional_gain", "Kp"), ("integral_gain", "Ki")];
-/// Provisional search box for PID (the paper gives none; see `/work/notes/requests.md`).
-const PID_BOUNDS: [(&str, f64, f64); 3] = [
-    ("proportional_gain", 0.0, 10.0),
-    ("integral_gain", 0.0, 100.0),
-    ("derivative_gain", 0.0, 0.1),
-];
-/// Provisional search box for PI-RRCF.
-const PI_BOUNDS: [(&str, f64, f64); 2] = [
-    ("proportional_gain", 0.0, 10.0),
-    ("integral_gain", 0.0, 200.0),
-];
+
+/// The (name, symbol) pairs of a controller's gains.
+fn gain_names(kind: ControllerKind) -> &'static [(&'static str, &'static str)] {
+    match kind {
+        ControllerKind::IsmcRrcf => &ISMC_GAINS,
+        ControllerKind::PiRrcf => &PI_GAINS,
+        ControllerKind::Pid => &PID_GAINS,
+    }
+}
 
 /// A scenario error as a run error.
 fn scenario_err(what: &str) -> impl Fn(ScenarioError) -> Error + '_ {
     move |e| Error::run(what, e)
 }
 
-/// The ISE of a closed-loop run on a fixed scenario: the PSO fitness. Monotone, so the PSO may
-/// abandon a run once its partial ISE exceeds the particle's personal best; a diverged run costs
-/// +∞.
-struct IseFitness {
-    evaluator: Evaluator,
-}
-
-impl Fitness for IseFitness {
-    type Error = ScenarioError;
-
-    fn cost(&self, position: &[f64]) -> Result<f64, ScenarioError> {
-        self.cost_with_cutoff(position, f64::INFINITY)
-            .map(Evaluation::value)
-    }
-
-    fn monotone(&self) -> bool {
-        true
-    }
-
-    fn cost_with_cutoff(&self, position: &[f64], cutoff: f64) -> Result<Evaluation, ScenarioError> {
-        let cutoff = if cutoff.is_finite() {
-            Some(Cutoff::new(Criterion::Ise, cutoff)?)
-        } else {
-            None
-        };
-        let run = self.evaluator.evaluate(position, cutoff)?;
-        Ok(match run.outcome {
-            Outcome::Completed => Evaluation::Complete(run.metrics.ise),
-            Outcome::Abandoned { lower_bound, .. } => Evaluation::Abandoned { lower_bound },
-            _ => Evaluation::Complete(f64::INFINITY),
-        })
-    }
-}
-
-/// Tunes `controller` on `nominal` with the PSO of SPEC §5 (or the quick budget).
+/// Tunes `controller` on `nominal` with `scenarios::tune`: SPEC §5's PSO and ISE, or the quick
+/// budget. A tuning in which no particle completed a run is not an error: its fitness is +∞
+/// and the figures show its runs diverging.
 fn tune(
     nominal: &Scenario,
-    controller: ControllerConfig,
-    bounds: &[(&'static str, f64, f64)],
-    names: &[(&'static str, &'static str)],
+    controller: &ControllerConfig,
     seed: u64,
     quick: bool,
 ) -> Result<Tuning, Error> {
     let name = controller.kind.name();
     let what = format!("tuning {name}");
-    let mut scenario = nominal.clone();
-    scenario.controller = controller;
-    let fitness = IseFitness {
-        evaluator: scenario.evaluator().map_err(scenario_err(&what))?,
+    let mut settings = TuneSettings {
+        seed,
+        ..TuneSettings::default()
     };
-    let mut builder = Config::builder(bounds.iter().map(|&(_, lo, hi)| (lo, hi))).seed(seed);
     if quick {
-        builder = builder
-            .swarm_size(QUICK_SWARM)
-            .max_generations(QUICK_GENERATIONS);
+        settings.particles = QUICK_SWARM;
+        settings.generations = QUICK_GENERATIONS;
     }
-    let config = builder.build().map_err(|e| Error::run(&what, e))?;
-    let swarm_size = config.swarm_size();
     let mut recorder = Recorder::new();
-    let result = Pso::new(config)
-        .run(&fitness, &mut recorder)
-        .map_err(|e| Error::run(&what, e))?;
-    if !result.best_fitness.is_finite() {
-        return Err(Error::run(
-            &what,
-            "no particle completed a run; widen or move the search box",
-        ));
-    }
+    let result = scenarios::tune(nominal, controller, &settings, &mut recorder)
+        .map_err(scenario_err(&what))?;
     let history = recorder
         .into_records()
         .into_iter()
@@ -138,11 +82,16 @@ fn tune(
         .collect();
     Ok(Tuning {
         controller: name.to_string(),
-        gains: NamedGains::new(names, &result.best_position),
-        fitness: result.best_fitness,
-        bounds: bounds.to_vec(),
-        swarm_size,
+        gains: NamedGains::new(gain_names(controller.kind), &result.gains),
+        fitness: result.fitness,
+        bounds: result
+            .bounds
+            .iter()
+            .map(|b| (b.name, b.lower, b.upper))
+            .collect(),
+        swarm_size: settings.particles,
         evaluations: result.evaluations,
+        wall_seconds: result.wall_seconds,
         history,
     })
 }
@@ -176,15 +125,19 @@ fn simulate_raw(
     let closed_loop = scenario.closed_loop().map_err(&err)?;
     let mut trajectory: Vec<scenarios::Sample> = Vec::new();
     let run = closed_loop.run(&mut controller, None, &mut trajectory);
-    let outcome = match &run.outcome {
-        Outcome::Completed => String::from("completed"),
-        Outcome::Diverged { t, reason } => format!("diverged at t = {t} s: {reason}"),
-        other => format!("{other:?}"),
+    let completed = run.outcome.is_completed();
+    let (outcome, label) = match &run.outcome {
+        Outcome::Completed => (String::from("completed"), spec.label),
+        Outcome::Diverged { t, reason } => (
+            format!("diverged at t = {t} s: {reason}"),
+            format!("{} — diverged at {t} s", spec.label),
+        ),
+        other => (format!("{other:?}"), spec.label),
     };
     let m = &run.metrics;
     let ours = Run {
         series: spec.series.to_string(),
-        label: spec.label,
+        label,
         scenario: if scenario.disturbed {
             "disturbed"
         } else {
@@ -201,6 +154,7 @@ fn simulate_raw(
             control_variation: m.control_variation,
         },
         outcome,
+        completed,
         samples: trajectory
             .iter()
             .map(|s| Sample {
@@ -280,56 +234,43 @@ pub(crate) fn compute(
     disturbed.disturbed = true;
     let paper = IsmcGains::PAPER.to_array();
 
-    progress("tuning ismc-rrcf (sat, Δ = 0.05) by PSO on the nominal ISE");
-    let ismc_tuning = tune(
-        &nominal,
-        ismc(&paper, SwitchingKind::Sat, None),
-        &ISMC_BOUNDS,
-        &ISMC_GAINS,
-        seed,
-        quick,
-    )?;
-    progress(&format!(
-        "  {} (ISE {:e})",
-        ismc_tuning.gains.describe(4),
-        ismc_tuning.fitness
-    ));
-    progress("tuning pid with the same PSO budget, seed and fitness");
-    let pid_tuning = tune(
-        &nominal,
-        ControllerConfig::new(ControllerKind::Pid, vec![0.0; 3]),
-        &PID_BOUNDS,
-        &PID_GAINS,
-        seed,
-        quick,
-    )?;
-    progress(&format!(
-        "  {} (ISE {:e})",
-        pid_tuning.gains.describe(4),
-        pid_tuning.fitness
-    ));
-    progress("tuning pi-rrcf (model realization) with the same PSO budget, seed and fitness");
-    let pi_tuning = tune(
-        &nominal,
-        ControllerConfig::new(ControllerKind::PiRrcf, vec![0.0; 2]),
-        &PI_BOUNDS,
-        &PI_GAINS,
-        seed,
-        quick,
-    )?;
-    progress(&format!(
-        "  {} (ISE {:e})",
-        pi_tuning.gains.describe(4),
-        pi_tuning.fitness
-    ));
+    let mut tunings = Vec::new();
+    for (controller, note) in [
+        (ismc(&paper, SwitchingKind::Sat, None), "sat, Δ = 0.05"),
+        (
+            ControllerConfig::new(ControllerKind::Pid, vec![0.0; 3]),
+            "same PSO budget, seed and fitness",
+        ),
+        (
+            ControllerConfig::new(ControllerKind::PiRrcf, vec![0.0; 2]),
+            "model realization; same PSO budget, seed and fitness",
+        ),
+    ] {
+        progress(&format!(
+            "tuning {} ({note}) by PSO on the nominal ISE",
+            controller.kind.name()
+        ));
+        let t = tune(&nominal, &controller, seed, quick)?;
+        progress(&format!(
+            "  {} (ISE {:e}, {} evaluations, {:.1} s)",
+            t.gains.describe(4),
+            t.fitness,
+            t.evaluations,
+            t.wall_seconds
+        ));
+        tunings.push(t);
+    }
+    let mut tunings = tunings.into_iter();
+    let (Some(ismc_tuning), Some(pid_tuning), Some(pi_tuning)) =
+        (tunings.next(), tunings.next(), tunings.next())
+    else {
+        return Err(Error::Data("expected three tunings".into()));
+    };
 
     progress("simulating the figures' runs");
     let tuned = ismc_tuning.gains.values();
+    // The paper's gains first, so the tuned run is drawn on top.
     let fig09 = vec![
-        simulate(
-            &nominal,
-            ismc_spec(series::ISMC_SAT, &tuned, SwitchingKind::Sat, None, "tuned"),
-        )?,
         simulate(
             &nominal,
             ismc_spec(
@@ -340,18 +281,12 @@ pub(crate) fn compute(
                 "paper's",
             ),
         )?,
-    ];
-    let fig10 = vec![
         simulate(
             &nominal,
-            ismc_spec(
-                series::ISMC_SIGN,
-                &tuned,
-                SwitchingKind::Sign,
-                None,
-                "tuned",
-            ),
+            ismc_spec(series::ISMC_SAT, &tuned, SwitchingKind::Sat, None, "tuned"),
         )?,
+    ];
+    let fig10 = vec![
         simulate(
             &nominal,
             ismc_spec(
@@ -360,6 +295,16 @@ pub(crate) fn compute(
                 SwitchingKind::Sign,
                 None,
                 "paper's",
+            ),
+        )?,
+        simulate(
+            &nominal,
+            ismc_spec(
+                series::ISMC_SIGN,
+                &tuned,
+                SwitchingKind::Sign,
+                None,
+                "tuned",
             ),
         )?,
     ];
@@ -377,8 +322,7 @@ pub(crate) fn compute(
             )
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let mut pid = ControllerConfig::new(ControllerKind::Pid, pid_tuning.gains.values());
-    pid.derivative_filter = None;
+    let pid = ControllerConfig::new(ControllerKind::Pid, pid_tuning.gains.values());
     let mut fig12 = vec![
         simulate(
             &disturbed,
@@ -431,6 +375,7 @@ pub(crate) fn compute(
              0.02·sin t on [25, 50] s, added to ẋ",
             nominal.simulation.ts, nominal.simulation.horizon
         ),
+        ts: nominal.simulation.ts,
         ismc_tuning,
         baseline_tunings: vec![pid_tuning, pi_tuning],
         paper_gains: NamedGains::new(&ISMC_GAINS, &paper),

@@ -168,8 +168,22 @@ pub struct Run {
     pub metrics: Metrics,
     /// `completed`, or how the run ended early (it then holds the samples up to that point).
     pub outcome: String,
+    /// Whether the run covered the whole horizon. The metrics of a run that did not are
+    /// partial sums, and the claims rank it as infinitely bad.
+    pub completed: bool,
     /// One sample per control period.
     pub samples: Vec<Sample>,
+}
+
+impl Run {
+    /// The ISE, or +∞ if the run ended early.
+    pub fn ise(&self) -> f64 {
+        if self.completed {
+            self.metrics.ise
+        } else {
+            f64::INFINITY
+        }
+    }
 }
 
 /// One generation of the PSO tuning (Algorithm 1).
@@ -203,6 +217,8 @@ pub struct Tuning {
     pub swarm_size: usize,
     /// Number of fitness evaluations.
     pub evaluations: usize,
+    /// Wall time of the PSO run [s] (not written to the deterministic outputs).
+    pub wall_seconds: f64,
     /// One entry per generation.
     pub history: Vec<Generation>,
 }
@@ -231,6 +247,8 @@ pub struct FigureData {
     pub quick: bool,
     /// The scenario, in words (plant, Ts, horizon, reference, disturbance).
     pub scenario: String,
+    /// The control period Ts [s].
+    pub ts: f64,
     /// The ISMC-RRCF tuning (Fig. 8).
     pub ismc_tuning: Tuning,
     /// The baselines' tunings (PID, PI-RRCF).

@@ -1,5 +1,8 @@
 //! Drawing the figures with plotters, laid out like the paper's Figs. 8–13.
 //!
+//! Text sizes are even: plotters 0.3.7 places ab_glyph glyphs at `size/2 + top` truncated, so
+//! odd sizes put some glyphs (the decimal point) a pixel off the baseline.
+//!
 //! Every figure is drawn once per backend (SVG and PNG) by the same generic code. Long series are
 //! decimated for drawing only: per pixel column the first, last, smallest and largest sample are
 //! kept in time order, so spikes and chattering stay visible and the envelope is exact.
@@ -158,6 +161,8 @@ struct Panel<'a> {
     log_y: bool,
     /// x labels are integers (generations).
     x_integer: bool,
+    /// The number of x labels plotters aims for.
+    x_labels: usize,
     lines: Vec<Line>,
     shade: &'a [(f64, f64, &'a str)],
     markers: Vec<Marker>,
@@ -201,7 +206,7 @@ fn draw_panel<DB: DrawingBackend>(
     let (y0, y1) = panel.y_range.unwrap_or_else(|| fit_range(&panel.lines));
     let (x0, x1) = panel.x_range;
     let mut chart = ChartBuilder::on(area)
-        .caption(panel.caption, ("sans-serif", 17))
+        .caption(panel.caption, ("sans-serif", 18))
         .margin(8)
         .margin_right(24)
         .x_label_area_size(38)
@@ -245,12 +250,13 @@ fn draw_panel<DB: DrawingBackend>(
     chart
         .configure_mesh()
         .x_label_formatter(x_formatter)
+        .x_labels(panel.x_labels)
         .y_labels(y_labels)
         .x_desc(panel.x_desc)
         .y_desc(panel.y_desc)
         .y_label_formatter(formatter)
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 14))
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
         .light_line_style(RGBColor(246, 246, 246))
         .draw()
         .map_err(|e| err(&e))?;
@@ -313,7 +319,7 @@ fn draw_panel<DB: DrawingBackend>(
         chart
             .configure_series_labels()
             .position(position.position())
-            .label_font(("sans-serif", 13))
+            .label_font(("sans-serif", 14))
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(160, 160, 160))
             .draw()
@@ -332,6 +338,8 @@ pub(crate) struct TrackingPlot<'a> {
     pub runs: &'a [Run],
     /// Shade the disturbance windows (12–13 s and 25–50 s).
     pub disturbed: bool,
+    /// The time window of the zoomed bottom row [s].
+    pub zoom: (f64, f64),
 }
 
 /// The disturbance windows of SPEC §4 with their legend text.
@@ -366,7 +374,7 @@ impl Picture<'_> {
     fn size(&self) -> (u32, u32) {
         match self {
             Self::Pso { .. } => (1200, 1300),
-            Self::Tracking(_) => (1200, 1000),
+            Self::Tracking(_) => (1200, 1300),
             Self::FiniteTime { .. } => (1200, 800),
         }
     }
@@ -406,18 +414,18 @@ impl Picture<'_> {
     }
 }
 
-/// Time-series points of one run's column.
+/// Time-series points of one run's column over [x0, x1], decimated.
 fn column(
     run: &Run,
-    x1: f64,
+    (x0, x1): (f64, f64),
     value: impl Fn(&super::data::Sample) -> Option<f64>,
 ) -> Vec<(f64, f64)> {
     let points: Vec<(f64, f64)> = run
         .samples
         .iter()
+        .filter(|s| (x0..=x1).contains(&s.t))
         .filter_map(|s| value(s).map(|v| (s.t, v)))
         .collect();
-    let x0 = points.first().map_or(0.0, |p| p.0);
     decimate(&points, x0, x1, COLUMNS)
 }
 
@@ -437,15 +445,19 @@ fn draw_tracking<DB: DrawingBackend>(
         .filter_map(|r| r.samples.last().map(|s| s.t))
         .fold(0.0, f64::max);
     let root = root
-        .titled(plot.title, ("sans-serif", 22))
+        .titled(plot.title, ("sans-serif", 24))
         .map_err(|e| err(&e))?;
-    let areas = root.split_evenly((3, 1));
+    let rows = root.split_evenly((4, 1));
+    let zooms = rows
+        .get(3)
+        .map(|r| r.split_evenly((1, 3)))
+        .unwrap_or_default();
     let shade: &[(f64, f64, &str)] = if plot.disturbed {
         &DISTURBANCE_WINDOWS
     } else {
         &[]
     };
-    let lines = |value: fn(&super::data::Sample) -> Option<f64>| -> Vec<Line> {
+    let lines = |window: (f64, f64), value: fn(&super::data::Sample) -> Option<f64>| {
         plot.runs
             .iter()
             .enumerate()
@@ -454,63 +466,90 @@ fn draw_tracking<DB: DrawingBackend>(
                 color: color(i),
                 dashed: false,
                 width: 1,
-                points: column(run, t_end, value),
+                points: column(run, window, value),
             })
-            .collect()
+            .collect::<Vec<Line>>()
     };
-    let mut curvature = lines(|s| Some(s.y));
-    curvature.insert(
-        0,
-        Line {
-            label: Some("reference r".into()),
-            color: BLACK,
-            dashed: true,
-            width: 2,
-            points: column(first, t_end, |s| Some(s.r)),
-        },
-    );
-    let panels = [
-        Panel {
-            caption: "(a) output curvature y and reference r",
-            x_desc: "time [s]",
-            x_integer: false,
-            y_desc: "curvature [1/m]",
-            x_range: (0.0, t_end),
-            y_range: None,
-            log_y: false,
-            lines: curvature,
-            shade,
-            markers: Vec::new(),
-            legend: Some(Legend::LowerRight),
-        },
-        Panel {
-            caption: "(b) control input u",
-            x_desc: "time [s]",
-            x_integer: false,
-            y_desc: "voltage [V]",
-            x_range: (0.0, t_end),
-            y_range: None,
-            log_y: false,
-            lines: lines(|s| Some(s.u)),
-            shade,
-            markers: Vec::new(),
-            legend: None,
-        },
-        Panel {
-            caption: "(c) tracking error e = y − r",
-            x_desc: "time [s]",
-            x_integer: false,
-            y_desc: "error [1/m]",
-            x_range: (0.0, t_end),
-            y_range: None,
-            log_y: false,
-            lines: lines(|s| Some(s.e)),
-            shade,
-            markers: Vec::new(),
-            legend: None,
-        },
+    let with_reference = |window: (f64, f64)| {
+        let mut l = lines(window, |s| Some(s.y));
+        l.insert(
+            0,
+            Line {
+                label: Some("reference r".into()),
+                color: BLACK,
+                dashed: true,
+                width: 2,
+                points: column(first, window, |s| Some(s.r)),
+            },
+        );
+        l
+    };
+    let full = (0.0, t_end);
+    let panel = |caption, y_desc, window: (f64, f64), lines, legend| Panel {
+        caption,
+        x_desc: "time [s]",
+        x_integer: false,
+        x_labels: if window == full { 10 } else { 5 },
+        y_desc,
+        x_range: window,
+        y_range: None,
+        log_y: false,
+        lines,
+        shade,
+        markers: Vec::new(),
+        legend,
+    };
+    let (z0, z1) = plot.zoom;
+    let zoom_captions = [
+        format!("(d) y and r, {z0}–{z1} s"),
+        format!("(e) u, {z0}–{z1} s"),
+        format!("(f) e, {z0}–{z1} s"),
     ];
-    for (area, panel) in areas.iter().zip(&panels) {
+    let panels = [
+        panel(
+            "(a) output curvature y and reference r",
+            "curvature [1/m]",
+            full,
+            with_reference(full),
+            Some(Legend::LowerRight),
+        ),
+        panel(
+            "(b) control input u",
+            "voltage [V]",
+            full,
+            lines(full, |s| Some(s.u)),
+            None,
+        ),
+        panel(
+            "(c) tracking error e = y − r",
+            "error [1/m]",
+            full,
+            lines(full, |s| Some(s.e)),
+            None,
+        ),
+        panel(
+            &zoom_captions[0],
+            "curvature [1/m]",
+            plot.zoom,
+            with_reference(plot.zoom),
+            None,
+        ),
+        panel(
+            &zoom_captions[1],
+            "voltage [V]",
+            plot.zoom,
+            lines(plot.zoom, |s| Some(s.u)),
+            None,
+        ),
+        panel(
+            &zoom_captions[2],
+            "error [1/m]",
+            plot.zoom,
+            lines(plot.zoom, |s| Some(s.e)),
+            None,
+        ),
+    ];
+    for (area, panel) in rows.iter().take(3).chain(&zooms).zip(&panels) {
         draw_panel(area, panel, name)?;
     }
     Ok(())
@@ -529,7 +568,7 @@ fn draw_finite_time<DB: DrawingBackend>(
     let root = root
         .titled(
             "Fig. 13 — finite-time convergence of s(t), ISMC-RRCF, disturbed scenario",
-            ("sans-serif", 22),
+            ("sans-serif", 24),
         )
         .map_err(|e| err(&e))?;
     let areas = root.split_evenly((2, 1));
@@ -556,7 +595,7 @@ fn draw_finite_time<DB: DrawingBackend>(
             color: color(i),
             dashed: false,
             width: 2,
-            points: column(&ft.run, window, |s| s.s),
+            points: column(&ft.run, (0.0, window), |s| s.s),
         })
         .collect();
     let log: Vec<Line> = runs
@@ -567,7 +606,7 @@ fn draw_finite_time<DB: DrawingBackend>(
             color: color(i),
             dashed: false,
             width: 1,
-            points: column(&ft.run, window, |s| {
+            points: column(&ft.run, (0.0, window), |s| {
                 s.s.map(|v| v.abs().max(LOG_FLOOR).log10())
             }),
         })
@@ -578,6 +617,7 @@ fn draw_finite_time<DB: DrawingBackend>(
             caption: "(a) sliding variable s = c·e + δ·∫e (Eq. 22)",
             x_desc: "time [s]",
             x_integer: false,
+            x_labels: 10,
             y_desc: "s [1/m]",
             x_range: (0.0, window),
             y_range: None,
@@ -591,6 +631,7 @@ fn draw_finite_time<DB: DrawingBackend>(
             caption: "(b) |s| on a log scale (floor 1e-12)",
             x_desc: "time [s]",
             x_integer: false,
+            x_labels: 10,
             y_desc: "|s| [1/m]",
             x_range: (0.0, window),
             y_range: Some((lo.floor(), hi.ceil())),
@@ -625,7 +666,7 @@ fn draw_pso<DB: DrawingBackend>(
     let root = root
         .titled(
             "Fig. 8 — PSO tuning of ISMC-RRCF (ISE, nominal scenario)",
-            ("sans-serif", 22),
+            ("sans-serif", 24),
         )
         .map_err(|e| err(&e))?;
     let areas = root.split_evenly((4, 2));
@@ -679,6 +720,7 @@ fn draw_pso<DB: DrawingBackend>(
                 y_desc,
                 x_range: gens,
                 x_integer: true,
+                x_labels: 10,
                 y_range: Some((lo, hi)),
                 log_y: false,
                 lines,
@@ -695,6 +737,7 @@ fn draw_pso<DB: DrawingBackend>(
         y_desc: "w",
         x_range: gens,
         x_integer: true,
+        x_labels: 10,
         y_range: Some((0.35, 0.95)),
         log_y: false,
         lines: vec![Line {
@@ -715,6 +758,7 @@ fn draw_pso<DB: DrawingBackend>(
         y_desc: "ISE [1/m²·s]",
         x_range: gens,
         x_integer: true,
+        x_labels: 10,
         y_range: None,
         log_y: true,
         lines: vec![

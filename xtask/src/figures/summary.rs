@@ -19,6 +19,8 @@ pub struct Summary<'a> {
     pub quick: bool,
     /// The scenario, in words.
     pub scenario: &'a str,
+    /// The control period Ts [s]; every metric is a sum over the periods times Ts.
+    pub ts: f64,
     /// The paper's ISMC gains.
     pub paper_gains: &'a NamedGains,
     /// All PSO tunings, ISMC-RRCF first.
@@ -75,7 +77,8 @@ pub struct RunSummary<'a> {
     pub controller: &'a str,
     /// Its gains.
     pub gains: &'a NamedGains,
-    /// ISE, IAE, ITAE, ITSE over the whole run, as the simulator reported them.
+    /// ISE, IAE, ITAE, ITSE over the periods simulated (partial if the run ended early), as
+    /// the simulator reported them.
     pub metrics: Metrics,
     /// `completed` or how the run ended early.
     pub outcome: &'a str,
@@ -144,6 +147,7 @@ pub fn summary<'a>(data: &'a FigureData, command: &'a str, claims: &'a [Claim]) 
         seed: data.seed,
         quick: data.quick,
         scenario: &data.scenario,
+        ts: data.ts,
         paper_gains: &data.paper_gains,
         tunings: std::iter::once(&data.ismc_tuning)
             .chain(&data.baseline_tunings)
