@@ -18,10 +18,12 @@ pub enum ScenarioError {
         "control period ts must be positive and finite (seconds), got {0}; the paper uses 0.001"
     )]
     InvalidPeriod(f64),
-    /// The horizon is not positive and finite, or shorter than half a control period.
+    /// The horizon is not positive and finite, shorter than half a control period, or longer
+    /// than 2³² control periods.
     #[error(
         "simulation horizon must be positive, finite and at least one control period \
-         (seconds), got {0}; the paper uses 50"
+         (seconds), got {0}, and horizon/ts at most 2^32 periods; the paper uses 50 with \
+         ts = 0.001"
     )]
     InvalidHorizon(f64),
     /// Zero RK4 sub-steps per control period.

@@ -79,6 +79,10 @@ fn every_bad_invocation_names_the_problem_in_one_line() {
         &["invalid value 'fast'", "--ts"],
     );
     assert_one_line_error(
+        &["simulate", "--ts", "1e-300"],
+        &["horizon/ts at most 2^32 periods"],
+    );
+    assert_one_line_error(
         &["simulate", "--scenario", "/nonexistent/scenario.toml"],
         &["/nonexistent/scenario.toml", "No such file"],
     );

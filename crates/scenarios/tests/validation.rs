@@ -43,7 +43,8 @@ fn a_bad_horizon_is_named_with_a_fix() {
             e.to_string(),
             format!(
                 "simulation horizon must be positive, finite and at least one control period \
-                 (seconds), got {horizon}; the paper uses 50"
+                 (seconds), got {horizon}, and horizon/ts at most 2^32 periods; the paper uses \
+                 50 with ts = 0.001"
             )
         );
     }
