@@ -31,6 +31,20 @@ pub fn settled_ise_between(samples: &[Sample], t0: f64, t1: f64, settle: f64) ->
     sum * ts
 }
 
+/// The ISE every causal sampled-data controller pays at the reference steps: at a step the
+/// output still holds the old level for one period, so e = Δr there. Σ Δr²·Ts over the changes
+/// of r, counting the first sample as a step from y = 0.
+pub fn step_floor(samples: &[Sample]) -> f64 {
+    let ts = period(samples).unwrap_or(0.0);
+    let mut previous = 0.0;
+    let mut sum = 0.0;
+    for s in samples {
+        sum += (s.r - previous) * (s.r - previous);
+        previous = s.r;
+    }
+    sum * ts
+}
+
 /// The chattering index of a run: the total variation of u per second,
 /// Σ|u_k − u_{k−1}| / (t_last − t_first) [V/s], from the simulator's `control_variation`. A
 /// smooth control with a few steps scores a few V/s; switching at every period, thousands.
@@ -138,6 +152,16 @@ mod tests {
             2.5e-4 + 0.5,
             max_relative = 1e-9
         );
+    }
+
+    #[test]
+    fn the_step_floor_counts_every_jump_of_the_reference() {
+        let mut r = run(2000, |_| (0.0, 0.0, None));
+        for s in r.iter_mut().filter(|s| s.t >= 1.0) {
+            s.r = 0.5;
+        }
+        // 0.2 from rest, then 0.3.
+        assert_relative_eq!(step_floor(&r), (0.04 + 0.09) * 1e-3, max_relative = 1e-12);
     }
 
     #[test]

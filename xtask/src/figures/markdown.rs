@@ -38,18 +38,20 @@ fn bounds_text(t: &Tuning) -> String {
 
 fn metrics_table(out: &mut String, runs: &[Run]) {
     out.push_str(
-        "| series | controller | scenario | gains | ISE | IAE | ITAE | ITSE | chattering [V/s] |\n\
-         |---|---|---|---|---|---|---|---|---|\n",
+        "Metrics are sums over the periods simulated (partial for a run that diverged).\n\n\
+         | series | controller | scenario | gains | outcome | ISE | IAE | ITAE | ITSE | chattering [V/s] |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in runs {
         let m = r.metrics;
         let _ = writeln!(
             out,
-            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.series,
             cell(&r.controller),
             r.scenario,
             r.gains.describe(4),
+            cell(&r.outcome),
             significant(m.ise, 4),
             significant(m.iae, 4),
             significant(m.itae, 4),
@@ -121,6 +123,23 @@ pub fn page(data: &FigureData, claims: &[Claim], command: &str, images: &str) ->
         data.paper_gains.describe(4),
         paper_ise
     );
+    if let Some(run) = data.fig09.first() {
+        let floor = analysis::step_floor(&run.samples);
+        let _ = writeln!(
+            out,
+            "**The ISE has a floor.** At every reference step the sampled output still holds the \
+             old level for one period, so e = Δr there: Ts·ΣΔr² = {} is paid by every causal \
+             controller. Tuned gains that reach it are dead-beat at the sampling rate; the \
+             differences between such controllers show in the disturbance windows, not in the \
+             ISE. Tuned ISE relative to the floor: {}.\n",
+            significant(floor, 4),
+            std::iter::once(t)
+                .chain(&data.baseline_tunings)
+                .map(|t| format!("{} {:+.2e}", t.controller, t.fitness / floor - 1.0))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
 
     out.push_str(
         "## Claims\n\nEach row is a claim of the paper's Section 5. The verdict is computed from \

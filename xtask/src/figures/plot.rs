@@ -188,6 +188,37 @@ fn fit_range(lines: &[Line]) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// Decimals that tell ticks about a tenth of [lo, hi] apart, and whether to use scientific
+/// notation (for axes whose values are all below 1e-3 in magnitude).
+fn label_precision(lo: f64, hi: f64) -> (usize, bool) {
+    let step = (hi - lo).abs() / 10.0;
+    let scientific = lo.abs().max(hi.abs()) < 1e-3;
+    if !(step > 0.0 && step.is_finite()) {
+        return (4, scientific);
+    }
+    // step > 0, so the log is finite; at most 12 decimals.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let decimals = (-step.log10().floor()).clamp(0.0, 11.0) as usize + 1;
+    (decimals, scientific)
+}
+
+/// A tick label with trailing zeros removed.
+fn tick_label(v: f64, decimals: usize, scientific: bool) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if scientific {
+        return format!("{v:.1e}");
+    }
+    let s = format!("{v:.decimals$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &s
+    };
+    if s == "-0" { "0".into() } else { s.to_string() }
+}
+
 /// Any displayable plotters error as a figure error.
 fn plot_err(figure: &str) -> impl Fn(&dyn std::fmt::Display) -> Error + '_ {
     move |e| Error::Plot {
@@ -210,7 +241,7 @@ fn draw_panel<DB: DrawingBackend>(
         .margin(8)
         .margin_right(24)
         .x_label_area_size(38)
-        .y_label_area_size(72)
+        .y_label_area_size(88)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| err(&e))?;
     let log_label = |v: &f64| {
@@ -220,15 +251,10 @@ fn draw_panel<DB: DrawingBackend>(
             String::new()
         }
     };
-    let plain_label = |v: &f64| {
-        let s = format!("{v:.4}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        if s == "-0" {
-            "0".to_string()
-        } else {
-            s.to_string()
-        }
-    };
+    let (y_decimals, y_scientific) = label_precision(y0, y1);
+    let (x_decimals, x_scientific) = label_precision(x0, x1);
+    let plain_label = |v: &f64| tick_label(*v, y_decimals, y_scientific);
+    let x_plain_label = |v: &f64| tick_label(*v, x_decimals, x_scientific);
     let formatter: &dyn Fn(&f64) -> String = if panel.log_y {
         &log_label
     } else {
@@ -238,7 +264,7 @@ fn draw_panel<DB: DrawingBackend>(
     let x_formatter: &dyn Fn(&f64) -> String = if panel.x_integer {
         &integer_label
     } else {
-        &plain_label
+        &x_plain_label
     };
     // Log panels: one label per decade (at most 12).
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
@@ -839,6 +865,19 @@ mod tests {
             decimate(&points[..10], 0.0, 1.0, 100),
             points[..10].to_vec()
         );
+    }
+
+    #[test]
+    fn tick_labels_resolve_the_axis() {
+        assert_eq!(label_precision(0.0, 50.0), (1, false));
+        assert_eq!(tick_label(45.0, 1, false), "45");
+        let (d, sci) = label_precision(0.49999, 0.50003);
+        assert!(!sci);
+        assert_eq!(tick_label(0.50001, d, sci), "0.50001");
+        assert!(label_precision(-1e-5, 3e-5).1);
+        assert_eq!(tick_label(2e-5, 6, true), "2.0e-5");
+        assert_eq!(tick_label(-0.0, 2, false), "0");
+        assert_eq!(tick_label(0.15, 2, false), "0.15");
     }
 
     #[test]
