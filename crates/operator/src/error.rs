@@ -84,6 +84,16 @@ pub enum OperatorError {
         /// What it should be.
         expected: &'static str,
     },
+    /// A norm of two signals' difference exceeds the float range (a huge finite-difference
+    /// derivative, for example), so their Lipschitz ratio cannot be formed.
+    #[error(
+        "the {norm} norm of the difference of two signals exceeds the float range; \
+         scale the signals down or sample them more coarsely"
+    )]
+    NormOverflow {
+        /// The norm that overflowed.
+        norm: crate::Norm,
+    },
     /// The Lipschitz estimator found no pair of distinct signals.
     #[error(
         "the Lipschitz estimator found no pair of distinct signals among {pairs} pairs; \

@@ -156,8 +156,9 @@ impl LipschitzEstimator {
     /// Estimates the Lipschitz constant of `op` over the signals `generator(0)`, `generator(1)`, ….
     ///
     /// # Errors
-    /// Errors of the generator or the operator, grid mismatches between generated signals, and
-    /// [`OperatorError::NoDistinctPairs`] if every pair was identical.
+    /// Errors of the generator or the operator, grid mismatches between generated signals,
+    /// [`OperatorError::NormOverflow`] if the input distance of a pair exceeds the float range,
+    /// and [`OperatorError::NoDistinctPairs`] if every pair was identical.
     pub fn estimate<F, O, G>(
         &self,
         op: &O,
@@ -248,6 +249,11 @@ impl LipschitzEstimator {
         y2: &Signal<F>,
     ) -> Result<Option<Candidate<F>>, OperatorError> {
         let input_distance = self.input_norm.of(&first.difference(&second)?);
+        if input_distance.is_infinite() {
+            return Err(OperatorError::NormOverflow {
+                norm: self.input_norm,
+            });
+        }
         let scale = self.input_norm.of(&first) + self.input_norm.of(&second);
         // Also skips a NaN distance.
         if input_distance.partial_cmp(&(F::epsilon().sqrt() * scale))

@@ -216,6 +216,25 @@ fn estimator_settings_are_validated() {
         base.estimate(&Identity, |i| Signal::new(vec![i as f64; 2 + i % 2], 0.1)),
         Err(OperatorError::LengthMismatch { .. })
     ));
+    // Signals whose difference has a derivative beyond the float range: the pair is reported,
+    // not skipped as "too close" (which ended in a misleading NoDistinctPairs).
+    let steep = |i: usize| Signal::new(vec![0.0, 1e300 * (i % 2) as f64], 1e-10);
+    let e = LipschitzEstimator::new(Norm::SupWithDerivative, Norm::Sup)
+        .with_pairs(1)
+        .unwrap()
+        .estimate(&Identity, steep)
+        .unwrap_err();
+    assert_eq!(
+        e,
+        OperatorError::NormOverflow {
+            norm: Norm::SupWithDerivative
+        }
+    );
+    assert_eq!(
+        e.to_string(),
+        "the sup|w| + sup|ẇ| norm of the difference of two signals exceeds the float range; \
+         scale the signals down or sample them more coarsely"
+    );
     // An operator that overflows on the class is reported, not averaged away.
     let blow_up = Pointwise::new(|x: f64| if x > 2.0 { f64::INFINITY } else { x });
     assert!(matches!(
