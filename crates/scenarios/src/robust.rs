@@ -298,8 +298,9 @@ pub struct RobustSettings {
 pub struct RobustTuneResult {
     /// The swarm's result; `fitness` is the robust cost.
     pub tuning: TuneResult,
-    /// The best gains' nominal criterion, robust term and sample costs.
-    pub cost: RobustCost,
+    /// The best gains' nominal criterion, robust term and sample costs; `None` if no
+    /// candidate's nominal run completed (the swarm's best fitness is then +∞).
+    pub cost: Option<RobustCost>,
 }
 
 /// Tunes `controller`'s gains on `scenario` by the same swarm as [`crate::tune`] (same search
@@ -335,7 +336,11 @@ pub fn tune_robust<O: Observer + ?Sized>(
         fitness.periods_per_evaluation(),
         || fitness.simulated_periods(),
     )?;
-    let cost = fitness.breakdown(&tuning.gains)?;
+    let cost = if tuning.fitness.is_finite() {
+        Some(fitness.breakdown(&tuning.gains)?)
+    } else {
+        None
+    };
     Ok(RobustTuneResult { tuning, cost })
 }
 

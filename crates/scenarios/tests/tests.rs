@@ -6,10 +6,12 @@
 #![allow(clippy::unwrap_used, clippy::print_stdout)]
 
 mod cli;
+mod lockstep;
 mod divergence;
 mod invocation;
 mod paper;
 mod properties;
+mod robustness;
 mod tuning;
 mod uncertainty;
 mod validation;

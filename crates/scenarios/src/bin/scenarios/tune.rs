@@ -6,7 +6,10 @@ use std::path::PathBuf;
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
 use pso::{Generation, Observer, StopReason};
-use scenarios::{ControllerConfig, ControllerKind, Criterion, Scenario, TuneSettings, tune};
+use scenarios::{
+    ControllerConfig, ControllerKind, Criterion, Objective, RobustSettings, Scenario, TuneSettings,
+    tune, tune_robust,
+};
 
 use crate::CliError;
 
@@ -22,9 +25,10 @@ pub(crate) struct Args {
     /// Swarm size m.
     #[arg(long, default_value_t = 20)]
     particles: usize,
-    /// G_max, the number of generations after the initial swarm.
-    #[arg(long, default_value_t = 200)]
-    generations: usize,
+    /// G_max, the number of generations after the initial swarm; default 200 (SPEC §5), or
+    /// 40 with --robust (each candidate then runs 1 + samples simulations).
+    #[arg(long)]
+    generations: Option<usize>,
     /// Worker threads (a rayon pool of this size); default all cores. The result does not
     /// depend on it.
     #[arg(long)]
@@ -45,6 +49,54 @@ pub(crate) struct Args {
     /// Write the result here as JSON (atomically).
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
+    /// Robust tuning over the `[uncertainty_set]` of this scenario file (docs/ROBUSTNESS.md):
+    /// cost = nominal criterion + weight · objective over the set's samples. The file is also
+    /// the scenario unless --scenario is given.
+    #[arg(long, value_name = "SET.toml")]
+    robust: Option<PathBuf>,
+    /// Robust objective over the sample costs: worst case, 95th percentile, or mean + k·std.
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::Worst, requires = "robust")]
+    objective: ObjectiveArg,
+    /// k of `--objective mean` (mean + k·std).
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        requires = "robust",
+        allow_negative_numbers = true
+    )]
+    std_weight: f64,
+    /// Weight of the robust term against the nominal criterion.
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        requires = "robust",
+        allow_negative_numbers = true
+    )]
+    robust_weight: f64,
+}
+
+/// The default G_max of a robust tuning: 20 × 41 candidates × (1 + 16) runs (docs/ROBUSTNESS.md).
+const ROBUST_GENERATIONS: usize = 40;
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum ObjectiveArg {
+    Worst,
+    Q95,
+    Mean,
+}
+
+/// The robust part of the report.
+#[derive(serde::Serialize)]
+struct RobustReport {
+    set: String,
+    objective: String,
+    weight: f64,
+    samples: usize,
+    seed: u64,
+    /// The best gains' nominal criterion, robust term and per-sample costs.
+    nominal: f64,
+    robust: f64,
+    sample_costs: Vec<f64>,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -86,6 +138,8 @@ struct Report<'a> {
     gain_names: Vec<&'static str>,
     /// [lower, upper] per gain.
     bounds: Vec<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    robust: Option<RobustReport>,
 }
 
 /// A progress bar on stderr, one tick per generation.
@@ -100,9 +154,15 @@ impl Observer for Progress {
 }
 
 pub(crate) fn run(args: &Args) -> Result<(), CliError> {
-    let mut scenario = match &args.scenario {
-        Some(path) => Scenario::load(path)?,
-        None => Scenario::paper(),
+    let robust_set = args
+        .robust
+        .as_deref()
+        .map(crate::montecarlo::load_set)
+        .transpose()?;
+    let mut scenario = match (&args.scenario, &robust_set) {
+        (Some(path), _) => Scenario::load(path)?,
+        (None, Some((set_scenario, _))) => set_scenario.clone(),
+        (None, None) => Scenario::paper(),
     };
     scenario.disturbed |= args.disturbed;
     let kind = match args.controller {
@@ -115,10 +175,15 @@ pub(crate) fn run(args: &Args) -> Result<(), CliError> {
     } else {
         ControllerConfig::new(kind, Vec::new())
     };
+    let generations = args.generations.unwrap_or(if args.robust.is_some() {
+        ROBUST_GENERATIONS
+    } else {
+        TuneSettings::default().generations
+    });
     let settings = TuneSettings {
         seed: args.seed,
         particles: args.particles,
-        generations: args.generations,
+        generations,
         criterion: match args.fitness {
             FitnessArg::Ise => Criterion::Ise,
             FitnessArg::Iae => Criterion::Iae,
@@ -137,7 +202,7 @@ pub(crate) fn run(args: &Args) -> Result<(), CliError> {
     }
     let pool = builder.build()?;
     let bar = if std::io::stderr().is_terminal() {
-        let bar = ProgressBar::new(args.generations as u64 + 1);
+        let bar = ProgressBar::new(generations as u64 + 1);
         bar.set_style(ProgressStyle::with_template(
             "{prefix} [{bar:40}] {pos}/{len} generations {msg} ({elapsed})",
         )?);
@@ -147,14 +212,30 @@ pub(crate) fn run(args: &Args) -> Result<(), CliError> {
         None
     };
     let mut progress = bar.clone().map(Progress);
-    let result = pool.install(|| match progress.as_mut() {
-        Some(p) => tune(&scenario, &controller, &settings, p),
-        None => tune(&scenario, &controller, &settings, &mut ()),
+    let robust = robust_set.as_ref().map(|(_, set)| RobustSettings {
+        set: set.clone(),
+        objective: match args.objective {
+            ObjectiveArg::Worst => Objective::Worst,
+            ObjectiveArg::Q95 => Objective::Q95,
+            ObjectiveArg::Mean => Objective::MeanStd(args.std_weight),
+        },
+        weight: args.robust_weight,
+    });
+    let result = pool.install(|| {
+        let observer: &mut dyn Observer = match progress.as_mut() {
+            Some(p) => p,
+            None => &mut (),
+        };
+        match &robust {
+            Some(r) => tune_robust(&scenario, &controller, r, &settings, observer)
+                .map(|t| (t.tuning, t.cost)),
+            None => tune(&scenario, &controller, &settings, observer).map(|t| (t, None)),
+        }
     });
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
-    let result = result?;
+    let (result, robust_cost) = result?;
     if !result.fitness.is_finite() {
         return Err(format!(
             "all {} candidate runs diverged: no gains to report; try another --seed or more \
@@ -188,6 +269,19 @@ pub(crate) fn run(args: &Args) -> Result<(), CliError> {
         disturbed: scenario.disturbed,
         gain_names: result.bounds.iter().map(|b| b.name).collect(),
         bounds: result.bounds.iter().map(|b| [b.lower, b.upper]).collect(),
+        robust: match (&robust, robust_cost, &args.robust) {
+            (Some(r), Some(cost), Some(path)) => Some(RobustReport {
+                set: path.display().to_string(),
+                objective: format!("{:?}", r.objective),
+                weight: r.weight,
+                samples: r.set.samples(),
+                seed: r.set.seed(),
+                nominal: cost.nominal,
+                robust: cost.robust,
+                sample_costs: cost.samples,
+            }),
+            _ => None,
+        },
     };
     crate::write_atomically(&args.out, |w| {
         serde_json::to_writer_pretty(&mut *w, &report)?;
