@@ -217,15 +217,29 @@ pub struct Draw {
 }
 
 impl UncertaintySet {
+    /// The largest number of samples a set may have (2³² − 1).
+    pub const MAX_SAMPLES: usize = u32::MAX as usize;
+
     /// A set of `samples` samples from `seed` that changes nothing yet; add quantities with
     /// [`UncertaintySet::with_output`], [`UncertaintySet::with_relative`] and
     /// [`UncertaintySet::with_disturbance`].
     ///
     /// # Errors
-    /// [`ScenarioError::InvalidUncertaintySet`] for zero samples.
+    /// [`ScenarioError::InvalidUncertaintySet`] for zero samples or more than
+    /// [`UncertaintySet::MAX_SAMPLES`].
     pub fn new(samples: usize, seed: u64) -> Result<Self, ScenarioError> {
         if samples == 0 {
             return Err(invalid("samples", "must be at least 1, got 0".to_owned()));
+        }
+        if samples > Self::MAX_SAMPLES {
+            // The records of a run are held in memory: far beyond this, allocating them fails.
+            return Err(invalid(
+                "samples",
+                format!(
+                    "must be at most {}, got {samples}; split a larger study into seeds",
+                    Self::MAX_SAMPLES
+                ),
+            ));
         }
         Ok(Self {
             samples,

@@ -221,3 +221,53 @@ fn a_run_that_fails_after_it_started_keeps_the_earlier_complete_file() {
     assert_eq!(std::fs::read(out).unwrap(), complete);
     assert_eq!(listing(&dir), ["best.json", "short.toml"]);
 }
+
+#[test]
+fn monte_carlo_and_merge_name_their_problems_in_one_line() {
+    let dir = scratch("montecarlo-invocation");
+    let set = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/robust.toml");
+    let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml");
+    let out = dir.join("records.jsonl");
+    let out = out.to_str().unwrap();
+    assert_one_line_error(&["montecarlo"], &["--set <FILE>"]);
+    assert_one_line_error(
+        &["montecarlo", "--set", paper],
+        &["no [uncertainty_set] section"],
+    );
+    assert_one_line_error(
+        &["montecarlo", "--set", set, "--shard", "3/2", "--out", out],
+        &["shard 3/2 is invalid"],
+    );
+    assert_one_line_error(
+        &["montecarlo", "--set", set, "--shard", "0/2"],
+        &["--shard needs --out"],
+    );
+    assert_one_line_error(
+        &["montecarlo", "--set", set, "--samples", "0"],
+        &["must be at least 1, got 0"],
+    );
+    // A sample count whose records cannot be held used to panic ("capacity overflow").
+    assert_one_line_error(
+        &[
+            "montecarlo",
+            "--set",
+            set,
+            "--samples",
+            "18446744073709551615",
+            "--out",
+            out,
+        ],
+        &["must be at most 4294967295"],
+    );
+    let bad = dir.join("bad.jsonl");
+    std::fs::write(&bad, "not json\n").unwrap();
+    assert_one_line_error(
+        &["merge", bad.to_str().unwrap()],
+        &["bad.jsonl:1: not a sample record"],
+    );
+    assert_one_line_error(
+        &["merge", "/nonexistent/records.jsonl"],
+        &["/nonexistent/records.jsonl"],
+    );
+    assert_eq!(listing(&dir), ["bad.jsonl"]);
+}
