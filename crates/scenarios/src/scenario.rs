@@ -401,6 +401,15 @@ impl Evaluator {
         Ok(self.closed_loop.evaluate(&mut controller, cutoff))
     }
 
+    /// The scenario's controller kind and options with `gains`, on the nominal model (what
+    /// [`Evaluator::evaluate`] runs).
+    ///
+    /// # Errors
+    /// Invalid gains (as [`ControllerConfig::build`]).
+    pub fn controller(&self, gains: &[f64]) -> Result<AnyController, ScenarioError> {
+        self.controller.build_with_gains(gains, self.model)
+    }
+
     /// The closed loop.
     #[must_use]
     pub fn closed_loop(&self) -> &ClosedLoop<Waveform, Waveform> {

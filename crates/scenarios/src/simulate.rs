@@ -7,6 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Controller, Observation, ScenarioError, Signal, TruePlant};
 
+mod lockstep;
+
 /// The simulation's time grid.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -4,11 +4,11 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use pso::{Evaluation, Fitness, Observer, Pso, StopReason};
+use pso::{Batch, Evaluation, Fitness, Observer, Pso, StopReason};
 
 use crate::{
-    ControllerConfig, ControllerKind, Criterion, Cutoff, Evaluator, Outcome, Scenario,
-    ScenarioError,
+    AnyController, ClosedLoop, ControllerConfig, ControllerKind, Criterion, Cutoff, Evaluator,
+    Outcome, Run, Scenario, ScenarioError, Waveform,
 };
 
 /// One dimension of a search box: a gain's name and its range.
@@ -129,7 +129,11 @@ impl TuningFitness {
         } else {
             None
         };
-        let run = self.evaluator.evaluate(gains, cutoff)?;
+        self.score(self.evaluator.evaluate(gains, cutoff)?)
+    }
+
+    /// A run's evaluation, counting its periods.
+    fn score(&self, run: Run) -> Result<Evaluation, ScenarioError> {
         self.periods
             .fetch_add(run.metrics.periods as u64, Ordering::Relaxed);
         match run.outcome {
@@ -155,6 +159,78 @@ impl Fitness for TuningFitness {
     fn cost_with_cutoff(&self, position: &[f64], cutoff: f64) -> Result<Evaluation, ScenarioError> {
         self.evaluate(position, cutoff)
     }
+
+    /// The whole batch in lockstep ([`crate::ClosedLoop::evaluate_lockstep`]): the same costs
+    /// as [`TuningFitness::cost_with_cutoff`] to rounding, with the simulations' dependency
+    /// chains overlapped.
+    fn cost_batch(&self, batch: Batch<'_>, results: &mut [Result<Evaluation, ScenarioError>]) {
+        let mut controllers = Vec::with_capacity(batch.len());
+        let mut cutoffs = Vec::with_capacity(batch.len());
+        let mut slots = Vec::with_capacity(batch.len());
+        for (slot, (position, limit)) in batch.positions().zip(batch.cutoffs()).enumerate() {
+            let built = self.evaluator.controller(position).and_then(|controller| {
+                let cutoff = if limit.is_finite() {
+                    Some(Cutoff::new(self.criterion, limit)?)
+                } else {
+                    None
+                };
+                Ok((controller, cutoff))
+            });
+            match built {
+                Ok((controller, cutoff)) => {
+                    controllers.push(controller);
+                    cutoffs.push(cutoff);
+                    slots.push(slot);
+                }
+                Err(e) => {
+                    if let Some(result) = results.get_mut(slot) {
+                        *result = Err(e);
+                    }
+                }
+            }
+        }
+        let runs = lockstep(self.evaluator.closed_loop(), &mut controllers, &cutoffs);
+        for (slot, run) in slots.into_iter().zip(runs) {
+            if let Some(result) = results.get_mut(slot) {
+                *result = self.score(run);
+            }
+        }
+    }
+}
+
+/// The runs of `controllers` in lockstep, monomorphized on their concrete type when they all
+/// share one kind (they do in a tuning: one scenario, one kind), so the control law inlines
+/// into the loop.
+fn lockstep(
+    closed_loop: &ClosedLoop<Waveform, Waveform>,
+    controllers: &mut [AnyController],
+    cutoffs: &[Option<Cutoff>],
+) -> Vec<Run> {
+    fn all<C>(
+        controllers: &[AnyController],
+        pick: impl Fn(&AnyController) -> Option<C>,
+    ) -> Option<Vec<C>> {
+        controllers.iter().map(pick).collect()
+    }
+    if let Some(mut c) = all(controllers, |c| match c {
+        AnyController::IsmcRrcf(c) => Some(*c),
+        _ => None,
+    }) {
+        return closed_loop.evaluate_lockstep(&mut c, cutoffs);
+    }
+    if let Some(mut c) = all(controllers, |c| match c {
+        AnyController::PiRrcf(c) => Some(*c),
+        _ => None,
+    }) {
+        return closed_loop.evaluate_lockstep(&mut c, cutoffs);
+    }
+    if let Some(mut c) = all(controllers, |c| match c {
+        AnyController::Pid(c) => Some(*c),
+        _ => None,
+    }) {
+        return closed_loop.evaluate_lockstep(&mut c, cutoffs);
+    }
+    closed_loop.evaluate_lockstep(controllers, cutoffs)
 }
 
 /// The knobs of a tuning run. [`TuneSettings::default`] is SPEC §5 with seed 1.

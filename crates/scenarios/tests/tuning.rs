@@ -144,7 +144,12 @@ fn settings_that_do_not_build_are_errors() {
         // The paper's gains are a reference point, not a bound, for any criterion.
         let evaluator = short_scenario().evaluator().unwrap();
         let tuned = evaluator.evaluate(&result.gains, None).unwrap();
-        assert_eq!(tuned.metrics.get(criterion), result.fitness);
+        // The tuner runs the lockstep path; the plain path agrees to rounding.
+        approx::assert_relative_eq!(
+            tuned.metrics.get(criterion),
+            result.fitness,
+            max_relative = 1e-9
+        );
     }
 }
 
