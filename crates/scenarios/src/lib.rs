@@ -26,7 +26,8 @@
 //!   seeded plants ([`Spread`] per quantity, sample i a pure function of (seed, i));
 //!   [`MonteCarlo`] runs a controller over it in parallel, giving [`SampleRecord`]s, a
 //!   [`MonteCarloSummary`] and [`Shard`]s that merge exactly; [`RobustFitness`] and
-//!   [`tune_robust`] tune gains on nominal ISE + weight · [`Objective`] over a set.
+//!   [`tune_robust`] tune gains on nominal ISE + weight · [`Objective`] over a set;
+//!   [`robustness_study`] runs [`StudyCase`]s nominally and over a set (fig14).
 //! - Sibling crates: `ipmc-plant` (the plant), `ismc` (the sliding mode law), `pso` (the tuner).
 //!
 //! # Example
@@ -57,6 +58,7 @@ mod robust;
 mod scenario;
 mod signal;
 mod simulate;
+mod study;
 mod tuning;
 mod uncertainty;
 mod uncertainty_set;
@@ -81,6 +83,7 @@ pub use crate::simulate::{
     ClosedLoop, Criterion, Cutoff, DisturbancePeak, Divergence, Metrics, ONSET_WINDOW, Outcome,
     Recorder, Run, Sample, SimulationConfig, convergence_time,
 };
+pub use crate::study::{StudyCase, StudyResult, robustness_study};
 pub use crate::tuning::{GainBound, TuneResult, TuneSettings, TuningFitness, tune};
 pub use crate::uncertainty::{TruePlant, Uncertainty};
 pub use crate::uncertainty_set::{Draw, Spread, UncertaintySet};
