@@ -170,6 +170,18 @@ pub(crate) fn run(args: &Args) -> Result<(), CliError> {
     let closed_loop = sc.closed_loop()?;
     let mut controller = sc.controller.build(sc.model()?)?;
     let mut samples: Vec<Sample> = Vec::new();
+    if args.out.is_some() {
+        // The trajectory is kept in memory until it is written: refuse one that cannot be
+        // allocated, rather than abort in the middle of the run.
+        let periods = closed_loop.periods();
+        samples.try_reserve_exact(periods).map_err(|_| {
+            format!(
+                "a trajectory of {periods} control periods ({:.1} GB) does not fit in memory: \
+                 shorten --horizon, raise --ts, or drop --out",
+                (periods as f64) * std::mem::size_of::<Sample>() as f64 / 1e9
+            )
+        })?;
+    }
     let run = if args.out.is_some() {
         closed_loop.run(&mut controller, None, &mut samples)
     } else {
