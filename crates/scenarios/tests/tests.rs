@@ -6,9 +6,9 @@
 #![allow(clippy::unwrap_used, clippy::print_stdout)]
 
 mod cli;
-mod lockstep;
 mod divergence;
 mod invocation;
+mod lockstep;
 mod paper;
 mod properties;
 mod robustness;
