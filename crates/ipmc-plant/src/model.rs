@@ -80,109 +80,24 @@ pub fn sqrt_g_over_g_prime(x: f64) -> f64 {
 /// e = e^{−x}, t = 1 − e and q = x/t: φ = q·e, ln φ = ln q − x (one log instead of `ln x` and
 /// `ln_1p(−e)`), G = φ − ln φ − 1 and G′ = (1 − φ)(x + φ − 1)/x (the `exp_m1` of [`phi`] is
 /// t/e), so √G/G′ = √G · x/((1 − φ)(x + φ − 1)) with a single division, which cannot overflow
-/// for large x. `exp` and `ln` are inlined polynomials (about 1 ulp), not calls into libm, so a
-/// loop over several independent simulations overlaps them.
+/// for large x.
+///
+/// `exp` and `ln` stay libm's (FMA-dispatched): inlined polynomial versions without FMA were
+/// measured slower in the simulator's lockstep loop (41 against 24 ns per evaluation over four
+/// independent lanes), so they were dropped.
 #[inline]
 #[must_use]
 pub fn sqrt_g_and_ratio(x: f64) -> (f64, f64) {
     if x.abs() < SERIES_LIMIT {
         return (big_g(x).sqrt(), sqrt_g_over_g_prime(x));
     }
-    let e = exp_negative(-x);
+    let e = (-x).exp();
     let t = 1.0 - e;
     let q = x / t;
     let phi = q * e;
-    let g = phi - (ln_normal(q) - x) - 1.0;
+    let g = phi - (q.ln() - x) - 1.0;
     let sqrt_g = g.sqrt();
     (sqrt_g, sqrt_g * (x / ((1.0 - phi) * (x + phi - 1.0))))
-}
-
-/// Adds 2⁵²·1.5 and subtracts it again: rounds |v| < 2⁵¹ to the nearest integer (ties to
-/// even) without a call to `round`, which baseline x86-64 lacks as an instruction.
-const ROUNDER: f64 = 6_755_399_441_055_744.0;
-
-/// e^y for y ≤ 0, to about 1 ulp; 0 below −708 (where e^y < 3.4e-308).
-///
-/// y = n·ln 2 + r with |r| ≤ ln 2 / 2 (ln 2 split in two parts, Cody–Waite), e^r from its
-/// Taylor polynomial of degree 13 (truncation < 5e-18) in Estrin form, then scaled by 2ⁿ
-/// through the exponent bits.
-#[inline]
-fn exp_negative(y: f64) -> f64 {
-    const LOG2_E: f64 = std::f64::consts::LOG2_E;
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
-    // 1/k! for k = 0 … 13.
-    const C: [f64; 14] = [
-        1.0,
-        1.0,
-        0.5,
-        1.0 / 6.0,
-        1.0 / 24.0,
-        1.0 / 120.0,
-        1.0 / 720.0,
-        1.0 / 5040.0,
-        1.0 / 40_320.0,
-        1.0 / 362_880.0,
-        1.0 / 3_628_800.0,
-        1.0 / 39_916_800.0,
-        1.0 / 479_001_600.0,
-        1.0 / 6_227_020_800.0,
-    ];
-    if y.is_nan() || y < -708.0 {
-        return 0.0;
-    }
-    let n = (y * LOG2_E + ROUNDER) - ROUNDER;
-    let r = (y - n * LN2_HI) - n * LN2_LO;
-    let r2 = r * r;
-    let r4 = r2 * r2;
-    let r8 = r4 * r4;
-    let p01 = C[0] + C[1] * r;
-    let p23 = C[2] + C[3] * r;
-    let p45 = C[4] + C[5] * r;
-    let p67 = C[6] + C[7] * r;
-    let p89 = C[8] + C[9] * r;
-    let p1011 = C[10] + C[11] * r;
-    let p1213 = C[12] + C[13] * r;
-    let q0 = p01 + p23 * r2;
-    let q1 = p45 + p67 * r2;
-    let q2 = p89 + p1011 * r2;
-    let low = q0 + q1 * r4;
-    let high = q2 + p1213 * r4;
-    let p = low + high * r8;
-    // −1022 ≤ n ≤ 0 here, so the biased exponent is in 1 … 1023.
-    let scale = f64::from_bits(((n as i64 + 1023) as u64) << 52);
-    p * scale
-}
-
-/// ln q for a positive normal q, to about 1 ulp.
-///
-/// q = 2ᵏ·m with m ∈ [√½, √2), f = (m − 1)/(m + 1), ln m = 2·atanh f =
-/// 2f·(1 + f²/3 + f⁴/5 + … + f²⁰/21) (truncation < 2e-19 since f² ≤ 0.0295), and
-/// ln q = k·ln 2 + ln m.
-#[inline]
-fn ln_normal(q: f64) -> f64 {
-    const LN2_HI: f64 = 6.931_471_803_691_238_164_90e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_700_02e-10;
-    const MANTISSA: u64 = 0x000F_FFFF_FFFF_FFFF;
-    const ONE: u64 = 0x3FF0_0000_0000_0000;
-    let bits = q.to_bits();
-    let mut k = ((bits >> 52) & 0x7FF) as i64 - 1023;
-    let mut m = f64::from_bits((bits & MANTISSA) | ONE);
-    if m > std::f64::consts::SQRT_2 {
-        m *= 0.5;
-        k += 1;
-    }
-    let f = (m - 1.0) / (m + 1.0);
-    let s = f * f;
-    let s2 = s * s;
-    let s4 = s2 * s2;
-    let s8 = s4 * s4;
-    let a = (1.0 + s / 3.0) + (1.0 / 5.0 + s / 7.0) * s2;
-    let b = (1.0 / 9.0 + s / 11.0) + (1.0 / 13.0 + s / 15.0) * s2;
-    let c = (1.0 / 17.0 + s / 19.0) + (1.0 / 21.0) * s2;
-    let series = a + b * s4 + c * s8;
-    let k = k as f64;
-    k * LN2_HI + (2.0 * f * series + k * LN2_LO)
 }
 
 #[cfg(test)]
@@ -298,40 +213,6 @@ mod tests {
                     "series below the switch"
                 );
             }
-        }
-    }
-
-    #[test]
-    fn inlined_exp_and_ln_are_accurate() {
-        let mut y = -0.5;
-        while y > -708.0 {
-            let (fast, libm) = (exp_negative(y), y.exp());
-            assert!(
-                (fast - libm).abs() <= 4e-16 * libm,
-                "exp({y}): {fast} vs {libm}"
-            );
-            let q = -y * 1.37;
-            let (fast, libm) = (ln_normal(q), q.ln());
-            assert!(
-                (fast - libm).abs() <= 4e-16 * libm.abs(),
-                "ln({q}): {fast} vs {libm}"
-            );
-            y = y * 1.013 - 1e-3;
-        }
-        assert_eq!(exp_negative(-709.0), 0.0);
-        assert_eq!(exp_negative(f64::NEG_INFINITY), 0.0);
-        for q in [
-            1.0,
-            1.5,
-            2.0,
-            std::f64::consts::SQRT_2,
-            1e300,
-            f64::MIN_POSITIVE,
-        ] {
-            assert!(
-                (ln_normal(q) - q.ln()).abs() <= 4e-16 * q.ln().abs().max(1.0),
-                "ln({q})"
-            );
         }
     }
 }
