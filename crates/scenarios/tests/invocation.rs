@@ -223,7 +223,7 @@ fn a_run_that_fails_after_it_started_keeps_the_earlier_complete_file() {
 }
 
 #[test]
-fn monte_carlo_and_merge_name_their_problems_in_one_line() {
+fn monte_carlo_merge_and_robust_tuning_name_their_problems_in_one_line() {
     let dir = scratch("montecarlo-invocation");
     let set = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/robust.toml");
     let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml");
@@ -258,6 +258,23 @@ fn monte_carlo_and_merge_name_their_problems_in_one_line() {
             out,
         ],
         &["must be at most 4294967295"],
+    );
+    // A robust-tuning option that does not apply to the objective is refused, not ignored.
+    assert_one_line_error(
+        &[
+            "tune",
+            "--controller",
+            "ismc-rrcf",
+            "--out",
+            out,
+            "--robust",
+            set,
+            "--objective",
+            "worst",
+            "--std-weight",
+            "NaN",
+        ],
+        &["--std-weight NaN applies to --objective mean only"],
     );
     let bad = dir.join("bad.jsonl");
     std::fs::write(&bad, "not json\n").unwrap();

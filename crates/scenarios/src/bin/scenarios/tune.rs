@@ -193,6 +193,15 @@ pub(crate) fn run(args: &Args) -> Result<(), CliError> {
         early_abandon: !args.no_early_abandon,
         ..TuneSettings::default()
     };
+    // An option that does not apply is an error, not silently ignored (as a NaN would be).
+    if !matches!(args.objective, ObjectiveArg::Mean) && args.std_weight.to_bits() != 1_f64.to_bits()
+    {
+        return Err(format!(
+            "--std-weight {} applies to --objective mean only; remove it or use --objective mean",
+            args.std_weight
+        )
+        .into());
+    }
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(threads) = args.threads {
         if threads == 0 {
