@@ -228,7 +228,10 @@ impl Controller for PiRrcf {
             Realization::Model => {
                 let held = raw < 0.0;
                 let v = if held { 0.0 } else { raw };
-                let u = (v + (v - self.memory) / (self.ts * self.model.gain_k(v))) / a;
+                // K(v) in the fused form the simulator uses (`Plant::output_and_gain`, ~1e-15 of
+                // `gain_k`).
+                let gain = self.model.output_and_gain(v).gain;
+                let u = (v + (v - self.memory) / (self.ts * gain)) / a;
                 self.memory = v;
                 (u, !(held && e < 0.0))
             }

@@ -106,9 +106,10 @@ fn one_and_two_threads_give_the_same_tuning() {
 #[test]
 fn seeded_short_tuning_regression() {
     // Pinned from this implementation (seed 1, 4 particles × 3 generations, 5 s, ISE): a
-    // change in the swarm's streams, the simulator or the plant shows up here.
+    // change in the swarm's streams, the simulator (the lockstep path) or the plant shows up
+    // here.
     let (result, _) = short_tuning(ControllerKind::IsmcRrcf, true);
-    assert_eq!(result.fitness, 0.000_157_904_783_198_262_32, "{result:?}");
+    assert_eq!(result.fitness, 0.000_157_904_783_198_262_43, "{result:?}");
     assert_eq!(result.gains[0], 45.105_879_662_909_75);
     assert_eq!(result.simulated_periods, 75_010);
 }
