@@ -204,7 +204,7 @@ pub(crate) fn write_all(
         ),
         (
             "fig11_boundary_layer",
-            "Fig. 11 — boundary-layer thickness Δ, tuned gains, nominal",
+            "Fig. 11 — boundary-layer thickness Δ, the paper's and the tuned gains, nominal",
             &data.fig11,
             false,
             (9.98, 10.1),
@@ -241,6 +241,7 @@ pub(crate) fn write_all(
         Picture::Pso {
             tuning: &data.ismc_tuning,
             paper: &paper,
+            floor: data.fig09.first().map(|r| analysis::step_floor(&r.samples)),
         },
     )];
     for (stem, title, runs, disturbed, zoom) in &tracking {
@@ -391,7 +392,12 @@ pub(crate) mod tests {
         let run = |name: &str, tau, chatter| synthetic_run(name, tau, chatter, true, n);
         let fig11: Vec<Run> = series::BOUNDARY_LAYERS
             .iter()
-            .map(|&d| run(&series::ismc_sat(d), 0.02 + d, 10.0 / (d * 100.0)))
+            .map(|&d| run(&series::ismc_paper_sat(d), 0.02 + d, 10.0 / (d * 100.0)))
+            .chain(
+                series::BOUNDARY_LAYERS
+                    .iter()
+                    .map(|&d| run(&series::ismc_sat(d), 0.02 + d, 10.0 / (d * 100.0))),
+            )
             .collect();
         let disturbed = |name: &str, tau, with_s| {
             let mut r = synthetic_run(name, tau, 0.0, with_s, n);

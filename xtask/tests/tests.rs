@@ -121,7 +121,7 @@ fn quick_figures_are_complete_and_consistent_with_the_summary() {
 
     // Every run of Figs. 9–12: its CSV rows match the summary's period count and metrics.
     let runs = summary["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), 2 + 2 + 4 + 3);
+    assert_eq!(runs.len(), 2 + 2 + 8 + 3);
     let mut checked = 0;
     for stem in TRAJECTORIES {
         let figure = &stem[..5];
@@ -164,7 +164,7 @@ fn quick_figures_are_complete_and_consistent_with_the_summary() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 11);
+    assert_eq!(checked, 15);
 
     // The self-check of SPEC §4 reaches the CSV: the paper's gains, nominal, ISE ≈ 3.6761e-4.
     let paper = runs

@@ -267,39 +267,46 @@ fn sign_chatters(data: &FigureData) -> Claim {
 fn boundary_layer(data: &FigureData) -> Claim {
     let paper = "too thin a boundary layer does not suppress chattering; thicker ones remove it \
                  at the expense of tracking performance";
-    let mut rows = Vec::new();
-    for delta in series::BOUNDARY_LAYERS {
-        let name = series::ismc_sat(delta);
-        let Some(run) = find(&data.fig11, &name) else {
-            return unchecked("Fig. 11", paper, &name);
-        };
-        let chattering = if run.completed {
-            analysis::chattering(run)
-        } else {
-            f64::INFINITY
-        };
-        rows.push((delta, chattering, run.ise()));
+    let mut ok = true;
+    let mut parts = Vec::new();
+    for (which, name_of) in [
+        ("paper's gains", series::ismc_paper_sat as fn(f64) -> String),
+        ("tuned gains", series::ismc_sat),
+    ] {
+        let mut rows = Vec::new();
+        for delta in series::BOUNDARY_LAYERS {
+            let name = name_of(delta);
+            let Some(run) = find(&data.fig11, &name) else {
+                return unchecked("Fig. 11", paper, &name);
+            };
+            let (chattering, ise) = if run.completed {
+                (n(analysis::chattering(run)), n(run.metrics.ise))
+            } else {
+                ("∞ (diverged)".to_string(), "∞".to_string())
+            };
+            parts.push(format!(
+                "{which}, Δ = {delta}: chattering {chattering} V/s, ISE {ise}"
+            ));
+            let c = if run.completed {
+                analysis::chattering(run)
+            } else {
+                f64::INFINITY
+            };
+            rows.push((c, run.ise()));
+        }
+        let chatter_falls = rows.windows(2).all(|w| w[1].0 < w[0].0);
+        let ise_rises = rows.windows(2).skip(1).all(|w| w[1].1 > w[0].1);
+        ok &= chatter_falls && ise_rises;
     }
-    let chatter_falls = rows.windows(2).all(|w| w[1].1 < w[0].1);
-    let ise_rises = rows.windows(2).skip(1).all(|w| w[1].2 > w[0].2);
-    let best = rows
-        .iter()
-        .min_by(|a, b| a.2.total_cmp(&b.2))
-        .map_or(f64::NAN, |r| r.0);
     Claim {
         source: "Fig. 11",
         paper: paper.into(),
-        ours: format!(
-            "{}; smallest ISE at Δ = {best}",
-            rows.iter()
-                .map(|(d, c, e)| format!("Δ = {d}: chattering {} V/s, ISE {}", n(*c), n(*e)))
-                .collect::<Vec<_>>()
-                .join("; ")
-        ),
-        criterion: "chattering index falls strictly as Δ grows, and the ISE rises strictly from \
+        ours: parts.join("; "),
+        criterion: "for the paper's and the tuned gains: the chattering index falls strictly as \
+                    Δ grows (a diverged run counts as infinite), and the ISE rises strictly from \
                     Δ = 0.05 to 0.5 to 2 (nominal scenario; robustness is not measured here)"
             .into(),
-        verdict: Verdict::from_bool(chatter_falls && ise_rises),
+        verdict: Verdict::from_bool(ok),
     }
 }
 

@@ -234,8 +234,7 @@ pub(crate) fn compute(
     disturbed.disturbed = true;
     let paper = IsmcGains::PAPER.to_array();
 
-    let mut tunings = Vec::new();
-    for (controller, note) in [
+    let controllers = [
         (ismc(&paper, SwitchingKind::Sat, None), "sat, Δ = 0.05"),
         (
             ControllerConfig::new(ControllerKind::Pid, vec![0.0; 3]),
@@ -245,20 +244,39 @@ pub(crate) fn compute(
             ControllerConfig::new(ControllerKind::PiRrcf, vec![0.0; 2]),
             "model realization; same PSO budget, seed and fitness",
         ),
-    ] {
+    ];
+    for (controller, note) in &controllers {
         progress(&format!(
             "tuning {} ({note}) by PSO on the nominal ISE",
             controller.kind.name()
         ));
-        let t = tune(&nominal, &controller, seed, quick)?;
+    }
+    // The three swarms share rayon's pool: run side by side, they keep both cores busy where
+    // one swarm's five batches per generation would leave one idle. Each result is the same
+    // as alone (the PSO does not depend on scheduling).
+    let tunings: Vec<Result<Tuning, Error>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = controllers
+            .iter()
+            .map(|(controller, _)| scope.spawn(|| tune(&nominal, controller, seed, quick)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(Error::Data("a tuning thread panicked".into())))
+            })
+            .collect()
+    });
+    let tunings = tunings.into_iter().collect::<Result<Vec<_>, _>>()?;
+    for t in &tunings {
         progress(&format!(
-            "  {} (ISE {:e}, {} evaluations, {:.1} s)",
+            "  {}: {} (ISE {:e}, {} evaluations, {:.1} s)",
+            t.controller,
             t.gains.describe(4),
             t.fitness,
             t.evaluations,
             t.wall_seconds
         ));
-        tunings.push(t);
     }
     let mut tunings = tunings.into_iter();
     let (Some(ismc_tuning), Some(pid_tuning), Some(pi_tuning)) =
@@ -308,17 +326,24 @@ pub(crate) fn compute(
             ),
         )?,
     ];
-    let layer_names: Vec<String> = series::BOUNDARY_LAYERS
+    // The paper's gains (its Fig. 11) first, then the tuned ones; thinnest layer first in each.
+    let mut layers: Vec<(String, &[f64], f64, &str)> = Vec::new();
+    for (gains, which) in [(&paper[..], "paper's"), (&tuned[..], "tuned")] {
+        for &d in &series::BOUNDARY_LAYERS {
+            let name = if which == "tuned" {
+                series::ismc_sat(d)
+            } else {
+                series::ismc_paper_sat(d)
+            };
+            layers.push((name, gains, d, which));
+        }
+    }
+    let fig11 = layers
         .iter()
-        .map(|&d| series::ismc_sat(d))
-        .collect();
-    let fig11 = series::BOUNDARY_LAYERS
-        .iter()
-        .zip(&layer_names)
-        .map(|(&d, name)| {
+        .map(|(name, gains, d, which)| {
             simulate(
                 &nominal,
-                ismc_spec(name, &tuned, SwitchingKind::Sat, Some(d), "tuned"),
+                ismc_spec(name, gains, SwitchingKind::Sat, Some(*d), which),
             )
         })
         .collect::<Result<Vec<_>, _>>()?;

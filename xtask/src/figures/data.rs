@@ -144,6 +144,11 @@ pub mod series {
     pub fn ismc_sat(boundary_layer: f64) -> String {
         format!("ismc-sat-{boundary_layer}")
     }
+
+    /// The series name of ISMC-RRCF with sat and boundary layer Δ, the paper's gains.
+    pub fn ismc_paper_sat(boundary_layer: f64) -> String {
+        format!("ismc-paper-gains-sat-{boundary_layer}")
+    }
 }
 
 /// The run called `series` among `runs`.
@@ -259,7 +264,7 @@ pub struct FigureData {
     pub fig09: Vec<Run>,
     /// Fig. 10: sign(·), tuned and paper gains, nominal.
     pub fig10: Vec<Run>,
-    /// Fig. 11: sat with Δ ∈ {0.005, 0.05, 0.5, 2}, tuned gains, nominal.
+    /// Fig. 11: sat with Δ ∈ {0.005, 0.05, 0.5, 2}, the paper's and the tuned gains, nominal.
     pub fig11: Vec<Run>,
     /// Fig. 12: PID, PI-RRCF and ISMC-RRCF, disturbed.
     pub fig12: Vec<Run>,

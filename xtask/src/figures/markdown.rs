@@ -127,15 +127,19 @@ pub fn page(data: &FigureData, claims: &[Claim], command: &str, images: &str) ->
         let floor = analysis::step_floor(&run.samples);
         let _ = writeln!(
             out,
-            "**The ISE has a floor.** At every reference step the sampled output still holds the \
-             old level for one period, so e = Δr there: Ts·ΣΔr² = {} is paid by every causal \
-             controller. Tuned gains that reach it are dead-beat at the sampling rate; the \
-             differences between such controllers show in the disturbance windows, not in the \
-             ISE. Tuned ISE relative to the floor: {}.\n",
+            "**The ISE has a floor.** At a reference step the sampled output cannot react before \
+             the next period, so e = Δr there: Ts·ΣΔr² = {} is the ISE of an ideal controller that \
+             tracks every level exactly from one period after its step. Gains close to it are \
+             dead-beat at the sampling rate, and the differences between such controllers show in \
+             the disturbance windows rather than in the ISE. Tuned ISE above this floor: {}.\n",
             significant(floor, 4),
             std::iter::once(t)
                 .chain(&data.baseline_tunings)
-                .map(|t| format!("{} {:+.2e}", t.controller, t.fitness / floor - 1.0))
+                .map(|t| format!(
+                    "{} {} %",
+                    t.controller,
+                    significant(100.0 * (t.fitness / floor - 1.0), 3)
+                ))
                 .collect::<Vec<_>>()
                 .join(", ")
         );
@@ -190,7 +194,8 @@ pub fn page(data: &FigureData, claims: &[Claim], command: &str, images: &str) ->
         Section {
             stem: "fig11_boundary_layer",
             title: "Fig. 11 — boundary-layer thickness",
-            caption: "Nominal scenario, tuned gains, sat(·) with Δ ∈ {0.005, 0.05, 0.5, 2}.",
+            caption: "Nominal scenario, sat(·) with Δ ∈ {0.005, 0.05, 0.5, 2}, with the paper's \
+                      gains (as in the paper's Fig. 11) and with the tuned gains.",
             runs: &data.fig11,
         },
         Section {

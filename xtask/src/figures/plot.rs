@@ -23,14 +23,17 @@ const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 /// Columns kept by the decimation: more than the pixel width of any plot.
 const COLUMNS: usize = 2400;
 
-/// Line colours (the matplotlib "tab10" palette); the reference is black.
-const PALETTE: [RGBColor; 6] = [
+/// Line colours (the matplotlib "tab10" palette without its grey); the reference is black.
+const PALETTE: [RGBColor; 9] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(255, 127, 14),
     RGBColor(148, 103, 189),
     RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
 ];
 
 /// Shading of the disturbance windows of SPEC §4.
@@ -374,6 +377,90 @@ const DISTURBANCE_WINDOWS: [(f64, f64, &str); 2] = [
     (25.0, 50.0, "d = 0.02·sin t (25–50 s)"),
 ];
 
+/// How a legend entry is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum LegendKind {
+    Line,
+    Dashed,
+    Shade,
+}
+
+/// One entry of a legend strip.
+#[derive(Debug, Clone, PartialEq)]
+struct LegendEntry {
+    label: String,
+    color: RGBColor,
+    kind: LegendKind,
+}
+
+impl LegendEntry {
+    fn line(label: &str, color: RGBColor, dashed: bool) -> Self {
+        Self {
+            label: label.to_string(),
+            color,
+            kind: if dashed {
+                LegendKind::Dashed
+            } else {
+                LegendKind::Line
+            },
+        }
+    }
+}
+
+/// Entries per row of a legend strip, and the height of one row [px].
+const LEGEND_COLUMNS: usize = 2;
+const LEGEND_ROW: u32 = 22;
+
+/// The height of a legend strip with `n` entries [px].
+fn legend_height(n: usize) -> u32 {
+    let rows = u32::try_from(n.div_ceil(LEGEND_COLUMNS)).unwrap_or(u32::MAX / LEGEND_ROW);
+    rows * LEGEND_ROW + 12
+}
+
+/// Draws `entries` in [`LEGEND_COLUMNS`] columns across `area`.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[LegendEntry],
+    name: &str,
+) -> Result<(), Error> {
+    let err = plot_err(name);
+    let (width, _) = area.dim_in_pixel();
+    let column = i32::try_from(width / 2).unwrap_or(600) - 40;
+    let font = ("sans-serif", 14).into_font();
+    // Column-major: the first half of the entries in the left column.
+    let rows = entries.len().div_ceil(LEGEND_COLUMNS).max(1);
+    for (i, e) in entries.iter().enumerate() {
+        let (row, col) = (i % rows, i / rows);
+        let x = 90 + column * i32::try_from(col).unwrap_or(0);
+        let y = 8 + i32::try_from(row).unwrap_or(0) * 22 + 8;
+        match e.kind {
+            LegendKind::Line => area.draw(&PathElement::new(
+                vec![(x, y), (x + 28, y)],
+                e.color.stroke_width(2),
+            )),
+            LegendKind::Dashed => area
+                .draw(&PathElement::new(
+                    vec![(x, y), (x + 10, y)],
+                    e.color.stroke_width(2),
+                ))
+                .and_then(|()| {
+                    area.draw(&PathElement::new(
+                        vec![(x + 18, y), (x + 28, y)],
+                        e.color.stroke_width(2),
+                    ))
+                }),
+            LegendKind::Shade => area.draw(&Rectangle::new(
+                [(x, y - 7), (x + 28, y + 7)],
+                e.color.mix(0.5).filled(),
+            )),
+        }
+        .map_err(|er| err(&er))?;
+        area.draw(&Text::new(e.label.as_str(), (x + 36, y - 8), font.clone()))
+            .map_err(|er| err(&er))?;
+    }
+    Ok(())
+}
+
 /// The pictures the job draws.
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum Picture<'a> {
@@ -383,6 +470,8 @@ pub(crate) enum Picture<'a> {
         tuning: &'a Tuning,
         /// The paper's gains k, ξ, μ, c, δ, drawn as dashed lines.
         paper: &'a [f64],
+        /// The ISE floor Ts·ΣΔr², drawn as a dashed line.
+        floor: Option<f64>,
     },
     /// Figs. 9–12.
     Tracking(TrackingPlot<'a>),
@@ -400,7 +489,10 @@ impl Picture<'_> {
     fn size(&self) -> (u32, u32) {
         match self {
             Self::Pso { .. } => (1200, 1300),
-            Self::Tracking(_) => (1200, 1300),
+            Self::Tracking(plot) => {
+                let extra = 1 + plot.runs.len() + if plot.disturbed { 2 } else { 0 };
+                (1200, 1300 + legend_height(extra))
+            }
             Self::FiniteTime { .. } => (1200, 800),
         }
     }
@@ -414,7 +506,11 @@ impl Picture<'_> {
         let err = plot_err(name);
         root.fill(&WHITE).map_err(|e| err(&e))?;
         match *self {
-            Self::Pso { tuning, paper } => draw_pso(root, tuning, paper, name),
+            Self::Pso {
+                tuning,
+                paper,
+                floor,
+            } => draw_pso(root, tuning, paper, floor, name),
             Self::Tracking(plot) => draw_tracking(root, plot, name),
             Self::FiniteTime { runs, window } => draw_finite_time(root, runs, window, name),
         }
@@ -473,6 +569,23 @@ fn draw_tracking<DB: DrawingBackend>(
     let root = root
         .titled(plot.title, ("sans-serif", 24))
         .map_err(|e| err(&e))?;
+    // The legend is a strip above the panels, so it never hides data.
+    let mut entries = vec![LegendEntry::line("reference r", BLACK, true)];
+    for (i, run) in plot.runs.iter().enumerate() {
+        entries.push(LegendEntry::line(&run.label, color(i), false));
+    }
+    if plot.disturbed {
+        for (i, (_, _, label)) in DISTURBANCE_WINDOWS.iter().enumerate() {
+            entries.push(LegendEntry {
+                label: (*label).to_string(),
+                color: SHADE[i % SHADE.len()],
+                kind: LegendKind::Shade,
+            });
+        }
+    }
+    let strip = legend_height(entries.len());
+    let (legend, root) = root.split_vertically(strip);
+    draw_legend(&legend, &entries, name)?;
     let rows = root.split_evenly((4, 1));
     let zooms = rows
         .get(3)
@@ -515,7 +628,7 @@ fn draw_tracking<DB: DrawingBackend>(
         caption,
         x_desc: "time [s]",
         x_integer: false,
-        x_labels: if window == full { 10 } else { 5 },
+        x_labels: if window == full { 10 } else { 7 },
         y_desc,
         x_range: window,
         y_range: None,
@@ -537,7 +650,7 @@ fn draw_tracking<DB: DrawingBackend>(
             "curvature [1/m]",
             full,
             with_reference(full),
-            Some(Legend::LowerRight),
+            None,
         ),
         panel(
             "(b) control input u",
@@ -686,6 +799,7 @@ fn draw_pso<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     tuning: &Tuning,
     paper: &[f64],
+    floor: Option<f64>,
     name: &str,
 ) -> Result<(), Error> {
     let err = plot_err(name);
@@ -787,7 +901,7 @@ fn draw_pso<DB: DrawingBackend>(
         x_labels: 10,
         y_range: None,
         log_y: true,
-        lines: vec![
+        lines: [
             Line {
                 label: Some("best so far".into()),
                 color: color(0),
@@ -802,7 +916,16 @@ fn draw_pso<DB: DrawingBackend>(
                 width: 1,
                 points: trace(&|g| g.mean_fitness.and_then(log_fit)),
             },
-        ],
+        ]
+        .into_iter()
+        .chain(floor.and_then(log_fit).map(|f| Line {
+            label: Some("floor Ts·ΣΔr²".into()),
+            color: BLACK,
+            dashed: true,
+            width: 1,
+            points: vec![(gens.0, f), (gens.1, f)],
+        }))
+        .collect(),
         shade: &[],
         markers: Vec::new(),
         legend: Some(Legend::UpperRight),
