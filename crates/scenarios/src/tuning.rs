@@ -247,13 +247,16 @@ pub struct TuneSettings {
     /// Pass each particle's personal best as an exact early-stop cutoff (changes no result,
     /// only the work).
     pub early_abandon: bool,
-    /// Particles per evaluation batch (fixed batches: the result does not depend on the
-    /// thread count).
+    /// Particles per evaluation batch, simulated together in lockstep (fixed batches: the
+    /// result does not depend on the thread count, nor on the batch size, since each lane of
+    /// the lockstep computes exactly what it would alone).
     pub batch_size: usize,
 }
 
 impl Default for TuneSettings {
-    /// SPEC §5: 20 particles, 200 generations, ISE, early abandon on, seed 1, batches of 4.
+    /// SPEC §5: 20 particles, 200 generations, ISE, early abandon on, seed 1, batches of 5:
+    /// the swarm's four batches split evenly over two threads (rayon halves the list of
+    /// batches; five batches of 4 would split 3 : 2), five simulations per lockstep.
     fn default() -> Self {
         Self {
             seed: 1,
@@ -261,7 +264,7 @@ impl Default for TuneSettings {
             generations: 200,
             criterion: Criterion::Ise,
             early_abandon: true,
-            batch_size: 4,
+            batch_size: 5,
         }
     }
 }

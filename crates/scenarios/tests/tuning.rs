@@ -211,3 +211,31 @@ fn tune_subcommand_writes_json_and_fails_in_one_line() {
         assert!(stderr.starts_with("error"), "{stderr}");
     }
 }
+
+#[test]
+fn batch_size_changes_the_lockstep_not_the_result() {
+    let run = |batch_size: usize| {
+        let mut history = Recorder::new();
+        let settings = TuneSettings {
+            batch_size,
+            ..short_settings(true)
+        };
+        let result = tune(
+            &short_scenario(),
+            &ControllerConfig::paper(),
+            &settings,
+            &mut history,
+        )
+        .unwrap();
+        (
+            result.gains,
+            result.fitness.to_bits(),
+            history.into_records(),
+        )
+    };
+    // One particle per batch runs every simulation alone: each lane of a lockstep computes
+    // exactly what it would alone.
+    let alone = run(1);
+    assert_eq!(run(3), alone);
+    assert_eq!(run(4), alone);
+}
