@@ -15,8 +15,8 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use ipmc_plant::Plant;
 use pso::{Config, Pso};
 use scenarios::{
-    Action, ControllerConfig, ControllerKind, Criterion as Cost, Divergence, Observation,
-    Scenario, TuningFitness,
+    Action, ControllerConfig, ControllerKind, Criterion as Cost, Divergence, Observation, Scenario,
+    TuningFitness,
 };
 
 /// No controller logic: u held at a constant (the floor of the loop's cost).
@@ -59,13 +59,21 @@ fn simulation(c: &mut Criterion) {
         group.throughput(Throughput::Elements(4 * periods));
         group.bench_function(format!("{name}_lockstep4"), |b| {
             let mut lanes = vec![config.build(model).unwrap(); 4];
-            b.iter(|| closed_loop.evaluate_lockstep(&mut lanes, &[])[0].metrics.ise);
+            b.iter(|| {
+                closed_loop.evaluate_lockstep(&mut lanes, &[])[0]
+                    .metrics
+                    .ise
+            });
         });
     }
     group.throughput(Throughput::Elements(4 * periods));
     group.bench_function("floor_lockstep4", |b| {
         let mut lanes = vec![Hold(0.1); 4];
-        b.iter(|| closed_loop.evaluate_lockstep(&mut lanes, &[])[0].metrics.ise);
+        b.iter(|| {
+            closed_loop.evaluate_lockstep(&mut lanes, &[])[0]
+                .metrics
+                .ise
+        });
     });
     group.finish();
 }
@@ -76,7 +84,11 @@ fn plant(c: &mut Criterion) {
     let mut group = c.benchmark_group("plant");
     group.throughput(Throughput::Elements(xs.len() as u64));
     group.bench_function("rhs", |b| {
-        b.iter(|| xs.iter().map(|&x| plant.rhs(black_box(x), 0.1, 0.0)).sum::<f64>());
+        b.iter(|| {
+            xs.iter()
+                .map(|&x| plant.rhs(black_box(x), 0.1, 0.0))
+                .sum::<f64>()
+        });
     });
     group.bench_function("output_and_gain", |b| {
         b.iter(|| {
