@@ -213,6 +213,59 @@ pub(crate) fn rows(fig: &Fig14) -> Vec<CaseRow> {
         .collect()
 }
 
+/// One robust tuning, for summary.json.
+#[derive(Debug, Clone, Serialize)]
+pub(crate) struct RobustTuningRow {
+    pub controller: &'static str,
+    pub gains: Vec<f64>,
+    /// nominal ISE + weight · worst sample ISE over the tuning set.
+    pub fitness: f64,
+    pub nominal_ise: Option<f64>,
+    pub worst_tuning_sample_ise: Option<f64>,
+    pub evaluations: usize,
+}
+
+/// fig14's entry of summary.json.
+#[derive(Debug, Clone, Serialize)]
+pub(crate) struct Fig14Summary {
+    pub set_file: &'static str,
+    pub horizon: f64,
+    pub tuning_set: (usize, u64),
+    pub evaluation_set: (usize, u64),
+    pub objective: &'static str,
+    pub weight: f64,
+    /// (particles, generations) of the robust swarms.
+    pub robust_budget: (usize, usize),
+    pub robust_tunings: Vec<RobustTuningRow>,
+    pub cases: Vec<CaseRow>,
+}
+
+/// The summary.json entry.
+pub(crate) fn summary(fig: &Fig14) -> Fig14Summary {
+    Fig14Summary {
+        set_file: SET_FILE,
+        horizon: fig.horizon,
+        tuning_set: (fig.tuning_set.samples(), fig.tuning_set.seed()),
+        evaluation_set: (fig.evaluation_set.samples(), fig.evaluation_set.seed()),
+        objective: "worst",
+        weight: ROBUST_WEIGHT,
+        robust_budget: fig.robust_budget,
+        robust_tunings: fig
+            .robust
+            .iter()
+            .map(|r| RobustTuningRow {
+                controller: r.tuning.controller.name(),
+                gains: r.tuning.gains.clone(),
+                fitness: r.tuning.fitness,
+                nominal_ise: r.cost.as_ref().map(|c| c.nominal),
+                worst_tuning_sample_ise: r.cost.as_ref().map(|c| c.robust),
+                evaluations: r.tuning.evaluations,
+            })
+            .collect(),
+        cases: rows(fig),
+    }
+}
+
 /// Writes `fig14_robustness.csv` (one row per case and sample), `fig14_cases.csv` (one row per
 /// case) and the picture into `dir`; returns the files written.
 pub(crate) fn write(dir: &Path, fig: &Fig14) -> Result<Vec<PathBuf>, Error> {
@@ -321,19 +374,8 @@ pub(crate) fn claim(fig: &Fig14) -> Claim {
         .iter()
         .filter(|r| r.controller == ControllerKind::IsmcRrcf.name())
         .collect();
-    let holds = |r: &&CaseRow| r.margin_rate >= 0.95;
-    let verdict = if ismc.iter().all(holds) {
+    let verdict = if ismc.iter().all(|r| r.margin_rate >= 0.95) {
         Verdict::Holds
-    } else if ismc.iter().any(holds) {
-        let good: Vec<&str> = ismc
-            .iter()
-            .filter(|r| holds(r))
-            .map(|r| r.tuning.as_str())
-            .collect();
-        Verdict::NotChecked(format!(
-            "holds only for the {} gains of ISMC-RRCF",
-            good.join(" and ")
-        ))
     } else {
         Verdict::DoesNotHold
     };
@@ -347,8 +389,8 @@ pub(crate) fn claim(fig: &Fig14) -> Claim {
             SET_FILE,
             fig.evaluation_set.seed()
         ),
-        criterion: "ISMC-RRCF keeps its margin: ≥ 95 % of the samples complete with ISE ≤ 10× \
-                    its nominal ISE"
+        criterion: "every ISMC-RRCF gain set (the paper's, nominal-tuned, robust-tuned) keeps its \
+                    margin: ≥ 95 % of the samples complete with ISE ≤ 10× its nominal ISE"
             .into(),
         verdict,
     }

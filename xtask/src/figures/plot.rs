@@ -50,18 +50,20 @@ fn lighten(c: RGBColor) -> RGBColor {
     RGBColor(half(c.0), half(c.1), half(c.2))
 }
 
-/// Where a panel's legend goes.
+/// Where a panel's legend goes, at the right edge of the plot.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Legend {
-    UpperRight,
-    LowerRight,
+    Upper,
+    Middle,
+    Lower,
 }
 
 impl Legend {
     fn position(self) -> SeriesLabelPosition {
         match self {
-            Self::UpperRight => SeriesLabelPosition::UpperRight,
-            Self::LowerRight => SeriesLabelPosition::LowerRight,
+            Self::Upper => SeriesLabelPosition::UpperRight,
+            Self::Middle => SeriesLabelPosition::MiddleRight,
+            Self::Lower => SeriesLabelPosition::LowerRight,
         }
     }
 }
@@ -205,6 +207,15 @@ fn label_precision(lo: f64, hi: f64) -> (usize, bool) {
     (decimals, scientific)
 }
 
+/// `v`, or 0 if it is within 1e-9 of the span [lo, hi] from 0.
+fn snap(v: f64, lo: f64, hi: f64) -> f64 {
+    if v.abs() <= 1e-9 * (hi - lo).abs() {
+        0.0
+    } else {
+        v
+    }
+}
+
 /// A tick label with trailing zeros removed.
 fn tick_label(v: f64, decimals: usize, scientific: bool) -> String {
     if v == 0.0 {
@@ -256,14 +267,21 @@ fn draw_panel<DB: DrawingBackend>(
     };
     let (y_decimals, y_scientific) = label_precision(y0, y1);
     let (x_decimals, x_scientific) = label_precision(x0, x1);
-    let plain_label = |v: &f64| tick_label(*v, y_decimals, y_scientific);
-    let x_plain_label = |v: &f64| tick_label(*v, x_decimals, x_scientific);
+    // Ticks within a billionth of the span of 0 are 0 (plotters' tick arithmetic leaves dust).
+    let plain_label = |v: &f64| tick_label(snap(*v, y0, y1), y_decimals, y_scientific);
+    let x_plain_label = |v: &f64| tick_label(snap(*v, x0, x1), x_decimals, x_scientific);
     let formatter: &dyn Fn(&f64) -> String = if panel.log_y {
         &log_label
     } else {
         &plain_label
     };
-    let integer_label = |v: &f64| format!("{:.0}", v.round());
+    let integer_label = |v: &f64| {
+        if (v - v.round()).abs() < 1e-9 {
+            format!("{:.0}", v.round())
+        } else {
+            String::new()
+        }
+    };
     let x_formatter: &dyn Fn(&f64) -> String = if panel.x_integer {
         &integer_label
     } else {
@@ -764,7 +782,7 @@ fn draw_finite_time<DB: DrawingBackend>(
             lines: linear,
             shade: &[],
             markers,
-            legend: Some(Legend::LowerRight),
+            legend: Some(Legend::Lower),
         },
         Panel {
             caption: "(b) |s| on a log scale (floor 1e-12)",
@@ -866,7 +884,7 @@ fn draw_pso<DB: DrawingBackend>(
                 lines,
                 shade: &[],
                 markers: Vec::new(),
-                legend: Some(Legend::UpperRight),
+                legend: Some(Legend::Upper),
             },
             name,
         )?;
@@ -893,7 +911,7 @@ fn draw_pso<DB: DrawingBackend>(
     };
     let log_fit = |v: f64| (v > 0.0 && v.is_finite()).then(|| v.log10());
     let fitness = Panel {
-        caption: "(g) fitness ISE (log scale)",
+        caption: "(g) fitness ISE and its distance to the floor (log scale)",
         x_desc: "generation",
         y_desc: "ISE [1/m²·s]",
         x_range: gens,
@@ -925,10 +943,17 @@ fn draw_pso<DB: DrawingBackend>(
             width: 1,
             points: vec![(gens.0, f), (gens.1, f)],
         }))
+        .chain(floor.map(|f| Line {
+            label: Some("best − floor".into()),
+            color: color(4),
+            dashed: false,
+            width: 2,
+            points: trace(&|g| log_fit(g.best_fitness - f)),
+        }))
         .collect(),
         shade: &[],
         markers: Vec::new(),
-        legend: Some(Legend::UpperRight),
+        legend: Some(Legend::Middle),
     };
     if let Some(area) = areas.get(5) {
         draw_panel(area, &inertia, name)?;
@@ -1001,6 +1026,8 @@ mod tests {
         assert_eq!(tick_label(2e-5, 6, true), "2.0e-5");
         assert_eq!(tick_label(-0.0, 2, false), "0");
         assert_eq!(tick_label(0.15, 2, false), "0.15");
+        assert_eq!(snap(-1.7e-21, -1e-5, 3e-5), 0.0);
+        assert_eq!(snap(5e-6, -1e-5, 3e-5), 5e-6);
     }
 
     #[test]
