@@ -198,7 +198,7 @@ fn tracking(data: &FigureData) -> Claim {
             parts.push(format!("{name}: max |e|/r = {worst:.2e}"));
         } else {
             ok = false;
-            parts.push(format!("{name}: {}", run.outcome));
+            parts.push(format!("{name}: {}", run.short_outcome()));
         }
     }
     Claim {
@@ -227,7 +227,7 @@ fn sign_chatters(data: &FigureData) -> Claim {
         };
         if !b.completed {
             ok = false;
-            parts.push(format!("{sat}: {}", b.outcome));
+            parts.push(format!("{sat}: {}", b.short_outcome()));
             continue;
         }
         let cb = analysis::chattering(b);
@@ -235,7 +235,7 @@ fn sign_chatters(data: &FigureData) -> Claim {
             // Worse than any accuracy: the run leaves the plant's domain.
             parts.push(format!(
                 "{sign}: {} (sat: {} V/s, ISE {})",
-                a.outcome,
+                a.short_outcome(),
                 n(cb),
                 n(b.metrics.ise)
             ));

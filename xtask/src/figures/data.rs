@@ -181,6 +181,11 @@ pub struct Run {
 }
 
 impl Run {
+    /// The outcome without its reason, e.g. `diverged at t = 0.002 s`.
+    pub fn short_outcome(&self) -> &str {
+        self.outcome.split(':').next().unwrap_or(&self.outcome)
+    }
+
     /// The ISE, or +∞ if the run ended early.
     pub fn ise(&self) -> f64 {
         if self.completed {

@@ -51,7 +51,7 @@ fn metrics_table(out: &mut String, runs: &[Run]) {
             cell(&r.controller),
             r.scenario,
             r.gains.describe(4),
-            cell(&r.outcome),
+            cell(r.short_outcome()),
             significant(m.ise, 4),
             significant(m.iae, 4),
             significant(m.itae, 4),
