@@ -18,7 +18,7 @@ use scenarios::{
 use serde::Serialize;
 
 use super::claims::{Claim, Verdict};
-use super::data::significant;
+use super::data::{FigureData, significant};
 use crate::output::{self, Csv};
 use crate::{Error, project_root};
 
@@ -52,6 +52,29 @@ pub(crate) struct Fig14 {
     pub robust_budget: (usize, usize),
     /// The horizon of every run [s].
     pub horizon: f64,
+}
+
+/// The nominal-tuned controllers of the figures job (Figs. 8 and 12), in fig14's order: PID,
+/// PI-RRCF (model realization), ISMC-RRCF (sat, Δ = 0.05), each with its default options.
+pub(crate) fn nominal(data: &FigureData) -> Vec<ControllerConfig> {
+    let tunings: Vec<&super::data::Tuning> = data
+        .baseline_tunings
+        .iter()
+        .chain([&data.ismc_tuning])
+        .collect();
+    [
+        ControllerKind::Pid,
+        ControllerKind::PiRrcf,
+        ControllerKind::IsmcRrcf,
+    ]
+    .into_iter()
+    .filter_map(|kind| {
+        tunings
+            .iter()
+            .find(|t| t.controller == kind.name())
+            .map(|t| ControllerConfig::new(kind, t.gains.values()))
+    })
+    .collect()
 }
 
 /// Tunes the robust gains of each `nominal` controller (PID, PI-RRCF, ISMC-RRCF with their
@@ -123,13 +146,20 @@ pub(crate) fn compute(
             tuning: "nominal-tuned".into(),
             controller: controller.clone(),
         });
-        cases.push(StudyCase {
-            tuning: "robust-tuned".into(),
-            controller: ControllerConfig {
-                gains: tuned.tuning.gains.clone(),
-                ..controller.clone()
-            },
-        });
+        if tuned.tuning.fitness.is_finite() {
+            cases.push(StudyCase {
+                tuning: "robust-tuned".into(),
+                controller: ControllerConfig {
+                    gains: tuned.tuning.gains.clone(),
+                    ..controller.clone()
+                },
+            });
+        } else {
+            // Only a tiny `--quick` swarm gets here: no candidate's nominal run completed.
+            progress(&format!(
+                "fig14: no robust candidate of {name} completed its nominal run; case left out"
+            ));
+        }
         robust.push(tuned);
     }
     progress(&format!(
@@ -394,6 +424,51 @@ pub(crate) fn claim(fig: &Fig14) -> Claim {
             .into(),
         verdict,
     }
+}
+
+/// The FIGURES.md section: the picture, the per-case table and how it was made. `images` is
+/// the picture's directory prefix (`""` or `"figures/"`).
+pub(crate) fn markdown(fig: &Fig14, images: &str) -> String {
+    let n = |v: Option<f64>| v.map_or("—".into(), |v| significant(v, 4));
+    let mut page = format!(
+        "## Fig. 14 — robustness over bounded model uncertainty (not in the paper)\n\n\
+         ![Fig. 14]({images}fig14_robustness.png)\n\n\
+         Each controller with its nominal-tuned gains (the PSO above), with gains robust-tuned \
+         for nominal ISE + {ROBUST_WEIGHT} × worst ISE over the {tuning} samples of `{SET_FILE}` \
+         (seed {tseed}; {particles} particles × {generations} generations), and ISMC-RRCF with the \
+         paper's gains, over {samples} other plants of the same set (seed {eseed}): Δ of Eq. 19 \
+         uniform on [−0.05, 0.05], the ten identified Table 1 parameters ±10 %, the disturbance \
+         of SPEC §4 on; {horizon} s each. \"Within 10×\": completed with ISE ≤ 10 × the case's \
+         nominal ISE. Method, commands and a wider set: \
+         [`ROBUSTNESS.md`](ROBUSTNESS.md). Data: `fig14_robustness.csv` (per sample), \
+         `fig14_cases.csv` (this table).\n\n\
+         | controller | gains | nominal ISE | complete | within 10× | median ISE | p95 ISE | \
+         worst ISE |\n|---|---|---|---|---|---|---|---|\n",
+        tuning = fig.tuning_set.samples(),
+        tseed = fig.tuning_set.seed(),
+        particles = fig.robust_budget.0,
+        generations = fig.robust_budget.1,
+        samples = fig.evaluation_set.samples(),
+        eseed = fig.evaluation_set.seed(),
+        horizon = fig.horizon,
+    );
+    for r in rows(fig) {
+        let gains: Vec<String> = r.gains.iter().map(|g| significant(*g, 4)).collect();
+        page.push_str(&format!(
+            "| {} | {}: {} | {} | {:.1} % | {:.1} % | {} | {} | {} |\n",
+            r.controller,
+            r.tuning,
+            gains.join(", "),
+            n(r.nominal_ise),
+            100.0 * r.completion_rate,
+            100.0 * r.margin_rate,
+            n(r.ise_p50),
+            n(r.ise_p95),
+            n(r.ise_worst),
+        ));
+    }
+    page.push('\n');
+    page
 }
 
 const SIZE: (u32, u32) = (1200, 760);
