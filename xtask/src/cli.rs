@@ -8,6 +8,7 @@ use crate::{Error, FiguresArgs};
 #[derive(Debug, Parser)]
 #[command(
     name = "cargo xtask",
+    bin_name = "cargo xtask",
     about = "Project automation for the ISMC-RRCF-PSO workspace"
 )]
 pub struct Cli {

@@ -273,6 +273,14 @@ fn the_binary_reports_errors_on_one_line_with_exit_code_2() {
         "{stderr}"
     );
 
+    let no_command = std::process::Command::new(bin).output().unwrap();
+    assert_eq!(no_command.status.code(), Some(2));
+    let stderr = String::from_utf8(no_command.stderr).unwrap();
+    assert_eq!(
+        stderr,
+        "error: no command given; available: figures (see `cargo xtask --help`)\n"
+    );
+
     // An output directory that cannot be created: a path below a regular file.
     let file = std::env::temp_dir().join(format!("xtask-not-a-dir-{}", std::process::id()));
     std::fs::write(&file, b"").unwrap();
