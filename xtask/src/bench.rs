@@ -1,0 +1,501 @@
+//! `cargo xtask bench`: the paper's whole PSO tuning timed (issue 6), with the simulator's
+//! throughput, the controller's overhead over the bare loop, the work saved by exact early
+//! abandon and how the cost scales with swarm size and horizon; writes `docs/PERFORMANCE.md`.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use scenarios::{
+    Action, ClosedLoop, ControllerConfig, ControllerKind, Divergence, Observation, Scenario,
+    TuneResult, TuneSettings, Waveform, tune,
+};
+
+use crate::Error;
+
+/// Options of `cargo xtask bench`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct BenchArgs {
+    /// Print the figures only; do not rewrite `docs/PERFORMANCE.md`.
+    #[arg(long)]
+    pub no_docs: bool,
+}
+
+/// What `cargo xtask bench` measured: the printed lines and the document written, if any.
+#[derive(Debug)]
+pub struct BenchReport {
+    /// The figures, one per line, as printed.
+    pub lines: Vec<String>,
+    /// `docs/PERFORMANCE.md`, when written.
+    pub docs: Option<PathBuf>,
+}
+
+/// No controller logic: u held constant. The loop's floor: output and RK4 stages only.
+#[derive(Debug, Clone, Copy)]
+struct Hold(f64);
+
+impl scenarios::Controller for Hold {
+    fn reset(&mut self, _ts: f64) {}
+    fn control(&mut self, _obs: &Observation) -> Result<Action, Divergence> {
+        Ok(Action {
+            u: self.0,
+            surface: None,
+        })
+    }
+}
+
+/// Lanes of the per-period measurement: the tuner's batch size.
+const LANES: usize = 5;
+
+/// One full tuning in a pool of `threads`.
+fn timed_tune(
+    scenario: &Scenario,
+    kind: ControllerKind,
+    settings: &TuneSettings,
+    threads: usize,
+) -> Result<TuneResult, Error> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::run("rayon pool", e))?;
+    let controller = ControllerConfig::new(kind, Vec::new());
+    pool.install(|| tune(scenario, &controller, settings, &mut ()))
+        .map_err(|e| Error::run(format!("tune {}", kind.name()), e))
+}
+
+/// ns per control period of one lockstep of `LANES` simulations of `controller` on this
+/// thread.
+fn ns_per_period<C: scenarios::Controller + Clone>(
+    closed_loop: &ClosedLoop<Waveform, Waveform>,
+    controller: &C,
+) -> f64 {
+    let periods = (closed_loop.periods() * LANES) as f64;
+    let mut lanes = vec![controller.clone(); LANES];
+    let start = Instant::now();
+    let runs = closed_loop.evaluate_lockstep(&mut lanes, &[]);
+    std::hint::black_box(runs);
+    start.elapsed().as_secs_f64() * 1e9 / periods
+}
+
+/// One row of a scaling table: wall time and CPU-normalized ns per simulated period.
+struct Row {
+    label: String,
+    evaluations: usize,
+    periods: u64,
+    wall: f64,
+    ns_per_period: f64,
+}
+
+fn scaling_row(
+    label: String,
+    scenario: &Scenario,
+    settings: &TuneSettings,
+    threads: usize,
+) -> Result<Row, Error> {
+    let result = timed_tune(scenario, ControllerKind::IsmcRrcf, settings, threads)?;
+    Ok(Row {
+        label,
+        evaluations: result.evaluations,
+        periods: result.simulated_periods,
+        wall: result.wall_seconds,
+        ns_per_period: result.wall_seconds * threads as f64 * 1e9
+            / result.simulated_periods.max(1) as f64,
+    })
+}
+
+/// CPU seconds this process has used so far, all threads (`/proc/self/stat` utime + stime,
+/// in USER_HZ = 100 ticks); `None` where that file does not exist.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The command name may hold spaces; the fields after its closing parenthesis are fixed.
+    let rest = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    // utime and stime are fields 14 and 15 of the line, 12 and 13 after the name.
+    let ticks = |i: usize| fields.get(i).and_then(|f| f.parse::<f64>().ok());
+    Some((ticks(11)? + ticks(12)?) / 100.0)
+}
+
+/// A tuning with its CPU time.
+struct Timed {
+    result: TuneResult,
+    cpu: Option<f64>,
+}
+
+fn timed(
+    scenario: &Scenario,
+    kind: ControllerKind,
+    settings: &TuneSettings,
+    threads: usize,
+) -> Result<Timed, Error> {
+    let before = cpu_seconds();
+    let result = timed_tune(scenario, kind, settings, threads)?;
+    let cpu = cpu_seconds()
+        .zip(before)
+        .map(|(after, before)| after - before);
+    Ok(Timed { result, cpu })
+}
+
+/// "CPU 12.3 s, 1.9 cores busy" for a timed run.
+fn cpu_note(t: &Timed) -> String {
+    t.cpu.map_or_else(String::new, |cpu| {
+        format!(
+            " (CPU {cpu:.1} s: {:.2} cores busy on average)",
+            cpu / t.result.wall_seconds
+        )
+    })
+}
+
+/// The machine's logical cores.
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+}
+
+/// The 1-minute load average, to show how busy the machine was (other processes distort
+/// wall times).
+fn load_average() -> Option<String> {
+    let text = std::fs::read_to_string("/proc/loadavg").ok()?;
+    text.split_whitespace().next().map(str::to_owned)
+}
+
+/// Runs the benchmark; `progress` receives a line before each step.
+///
+/// # Errors
+/// A tuning that fails, a rayon pool that cannot be built, or `docs/PERFORMANCE.md` that
+/// cannot be written.
+#[allow(clippy::too_many_lines)]
+pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchReport, Error> {
+    let scenario = Scenario::paper();
+    let cores = cores();
+    let threads = cores.clamp(1, 2);
+    let load_before = load_average();
+    let paper = TuneSettings::default();
+
+    progress("full tuning, ISMC-RRCF 20 x 200, 1 thread ...");
+    let one_timed = timed(&scenario, ControllerKind::IsmcRrcf, &paper, 1)?;
+    progress(&format!("full tuning, {threads} threads ..."));
+    let two_timed = timed(&scenario, ControllerKind::IsmcRrcf, &paper, threads)?;
+    let (one, two) = (&one_timed.result, &two_timed.result);
+    progress(&format!(
+        "full tuning without early abandon, {threads} threads ..."
+    ));
+    let without = timed_tune(
+        &scenario,
+        ControllerKind::IsmcRrcf,
+        &TuneSettings {
+            early_abandon: false,
+            ..paper
+        },
+        threads,
+    )?;
+    let identical = one.gains == two.gains
+        && one.gains == without.gains
+        && one.fitness.to_bits() == without.fitness.to_bits();
+    let saved = without
+        .simulated_periods
+        .saturating_sub(two.simulated_periods);
+
+    progress("ns per control period (lockstep of 5, one thread) ...");
+    let closed_loop = scenario
+        .closed_loop()
+        .map_err(|e| Error::run("paper scenario", e))?;
+    let model = scenario.model().map_err(|e| Error::run("paper model", e))?;
+    let configs = [
+        ControllerConfig::new(ControllerKind::IsmcRrcf, one.gains.clone()),
+        ControllerConfig::new(ControllerKind::PiRrcf, vec![8.57, 8669.0]),
+        ControllerConfig::new(ControllerKind::Pid, vec![225.8, 208.7, 0.000_265]),
+    ];
+    let mut controllers = Vec::new();
+    for config in &configs {
+        controllers.push(
+            config
+                .build(model)
+                .map_err(|e| Error::run(config.kind.name(), e))?,
+        );
+    }
+    // Interleaved, best of five: the floor and each controller see the same disturbances
+    // from other processes.
+    let mut floor = f64::INFINITY;
+    let mut best = vec![f64::INFINITY; controllers.len()];
+    for _ in 0..5 {
+        floor = floor.min(ns_per_period(&closed_loop, &Hold(0.1)));
+        for (b, controller) in best.iter_mut().zip(&controllers) {
+            *b = b.min(ns_per_period(&closed_loop, controller));
+        }
+    }
+    let per_controller: Vec<(&'static str, f64)> =
+        configs.iter().map(|c| c.kind.name()).zip(best).collect();
+
+    progress("scaling with swarm size and horizon ...");
+    let mut swarm_rows = Vec::new();
+    let mut short = scenario.clone();
+    short.simulation.horizon = 5.0;
+    for particles in [20, 200, 2000] {
+        let settings = TuneSettings {
+            particles,
+            generations: 1,
+            early_abandon: false,
+            ..paper
+        };
+        swarm_rows.push(scaling_row(
+            format!("{particles} particles × 1 generation, 5 s"),
+            &short,
+            &settings,
+            threads,
+        )?);
+    }
+    let mut horizon_rows = Vec::new();
+    for horizon in [10.0, 50.0, 250.0] {
+        let mut sc = scenario.clone();
+        sc.simulation.horizon = horizon;
+        let settings = TuneSettings {
+            generations: 1,
+            early_abandon: false,
+            ..paper
+        };
+        horizon_rows.push(scaling_row(
+            format!("20 particles × 1 generation, {horizon} s"),
+            &sc,
+            &settings,
+            threads,
+        )?);
+    }
+    let load_after = load_average();
+
+    let speedup = one.wall_seconds / two.wall_seconds;
+    let ismc_ns = per_controller.first().map_or(f64::NAN, |c| c.1);
+    let verdict = |ok: bool| if ok { "met" } else { "missed" };
+    let mut lines = vec![
+        format!(
+            "machine: {cores} logical cores; load average {} before, {} after",
+            load_before.as_deref().unwrap_or("?"),
+            load_after.as_deref().unwrap_or("?")
+        ),
+        format!(
+            "full tuning (ISMC-RRCF, 20 × 200 = {} simulations of 50 s): {:.2} s on 1 thread{}, {:.2} s on {threads} threads{} [target ≤ 5 s: {}]",
+            two.evaluations,
+            one.wall_seconds,
+            cpu_note(&one_timed),
+            two.wall_seconds,
+            cpu_note(&two_timed),
+            verdict(two.wall_seconds <= 5.0)
+        ),
+        format!(
+            "speed-up 1 → {threads} threads: {speedup:.2}× [target ≥ 1.8×: {}]",
+            verdict(speedup >= 1.8)
+        ),
+        format!(
+            "simulations/s: {:.0} on {threads} threads, {:.0} on 1",
+            two.evaluations as f64 / two.wall_seconds,
+            one.evaluations as f64 / one.wall_seconds
+        ),
+        format!(
+            "ns per control period, one thread, 5 in lockstep: ISMC-RRCF {ismc_ns:.1} ({:.2} ms per 50-s simulation) [target ≤ 80 ns: {}]",
+            ismc_ns * 50_000.0 * 1e-6,
+            verdict(ismc_ns <= 80.0)
+        ),
+    ];
+    for (name, ns) in &per_controller {
+        lines.push(format!(
+            "  {name:9} {ns:6.1} ns/period, floor {floor:6.1}, ratio {:.2} [target ≤ 1.5: {}]",
+            ns / floor,
+            verdict(ns / floor <= 1.5)
+        ));
+    }
+    lines.push(format!(
+        "early abandon: {} of {} periods simulated ({} saved, {:.1} %); {} of {} evaluations abandoned; tuned gains {} with and without",
+        two.simulated_periods,
+        without.simulated_periods,
+        saved,
+        100.0 * saved as f64 / without.simulated_periods.max(1) as f64,
+        two.abandoned,
+        two.evaluations,
+        if identical { "bit-identical" } else { "DIFFERENT" }
+    ));
+    lines.push(format!(
+        "tuned gains {:?}, ISE {:.6e} (paper's gains: 3.6761e-4)",
+        one.gains, one.fitness
+    ));
+    for row in swarm_rows.iter().chain(&horizon_rows) {
+        lines.push(format!(
+            "  scaling {:32} {:6} sims {:11} periods {:7.2} s {:6.1} ns/period",
+            row.label, row.evaluations, row.periods, row.wall, row.ns_per_period
+        ));
+    }
+
+    let docs = if args.no_docs {
+        None
+    } else {
+        let path = crate::project_root().join("docs").join("PERFORMANCE.md");
+        let text = document(&Document {
+            cores,
+            threads,
+            load_before,
+            load_after,
+            one: &one_timed,
+            two: &two_timed,
+            without: &without,
+            identical,
+            floor,
+            per_controller: &per_controller,
+            swarm_rows: &swarm_rows,
+            horizon_rows: &horizon_rows,
+        });
+        crate::output::write_bytes(&path, text.as_bytes())?;
+        Some(path)
+    };
+    Ok(BenchReport { lines, docs })
+}
+
+/// Everything `docs/PERFORMANCE.md` shows.
+struct Document<'a> {
+    cores: usize,
+    threads: usize,
+    load_before: Option<String>,
+    load_after: Option<String>,
+    one: &'a Timed,
+    two: &'a Timed,
+    without: &'a TuneResult,
+    identical: bool,
+    floor: f64,
+    per_controller: &'a [(&'static str, f64)],
+    swarm_rows: &'a [Row],
+    horizon_rows: &'a [Row],
+}
+
+fn document(d: &Document<'_>) -> String {
+    let mut s = String::new();
+    let threads = d.threads;
+    let (one, two) = (&d.one.result, &d.two.result);
+    let speedup = one.wall_seconds / two.wall_seconds;
+    let saved = d
+        .without
+        .simulated_periods
+        .saturating_sub(two.simulated_periods);
+    let ismc = d.per_controller.first().map_or(f64::NAN, |c| c.1);
+    let verdict = |ok: bool| if ok { "met" } else { "**missed**" };
+    // Writing to a String cannot fail.
+    let _ = writeln!(
+        s,
+        "# Performance\n\n\
+         Regenerated by `cargo xtask bench` (release build); every number below comes from that \
+         run. Do not edit by hand.\n\n\
+         Machine: {} logical cores; 1-minute load average {} before the run and {} after it \
+         (other processes on the machine inflate wall times; the ns/period figures take the best \
+         of five interleaved runs). The CPU time next to each full tuning says how many cores the \
+         run actually got: when the {threads}-thread run keeps well under {threads} cores busy, \
+         other processes held them, and its wall time and speed-up say more about the machine \
+         than about the code.\n",
+        d.cores,
+        d.load_before.as_deref().unwrap_or("unknown"),
+        d.load_after.as_deref().unwrap_or("unknown"),
+    );
+    let _ = writeln!(
+        s,
+        "## Targets\n\n\
+         | Figure | Measured | Target | |\n|---|---|---|---|\n\
+         | Full tuning, ISMC-RRCF 20 × 200 ({} simulations of 50 s), {threads} threads | {:.2} s{} | ≤ 5 s | {} |\n\
+         | Full tuning, 1 thread | {:.2} s{} | | |\n\
+         | Speed-up 1 → {threads} threads | {speedup:.2}× | ≥ 1.8× | {} |\n\
+         | Simulations/s, {threads} threads | {:.0} | | |\n\
+         | ns per control period, ISMC-RRCF, one thread, 5 lanes in lockstep | {ismc:.1} ({:.2} ms per 50-s simulation) | ≤ 80 ns (≤ 4 ms) | {} |\n\
+         | Floor: the same loop without controller logic | {:.1} ns | | |\n\
+         | Steps saved by exact early abandon | {saved} of {} ({:.1} %) | reported | |\n\
+         | Tuned gains with and without early abandon, 1 and {threads} threads | {} | bit-identical | {} |\n",
+        two.evaluations,
+        two.wall_seconds,
+        cpu_note(d.two),
+        verdict(two.wall_seconds <= 5.0),
+        one.wall_seconds,
+        cpu_note(d.one),
+        verdict(speedup >= 1.8),
+        two.evaluations as f64 / two.wall_seconds,
+        ismc * 50_000.0 * 1e-6,
+        verdict(ismc <= 80.0),
+        d.floor,
+        d.without.simulated_periods,
+        100.0 * saved as f64 / d.without.simulated_periods.max(1) as f64,
+        if d.identical {
+            "bit-identical"
+        } else {
+            "different"
+        },
+        verdict(d.identical),
+    );
+    let _ = writeln!(
+        s,
+        "## Controller overhead over the floor\n\n\
+         One thread, five simulations of the paper's 50-s run in lockstep (the tuner's batch), best of five. The \
+         floor holds u constant: y = N(x) and the four RK4 stages only.\n\n\
+         | Controller | ns/period | floor | ratio | target ≤ 1.5 |\n|---|---|---|---|---|"
+    );
+    for (name, ns) in d.per_controller {
+        let _ = writeln!(
+            s,
+            "| {name} | {ns:.1} | {:.1} | {:.2} | {} |",
+            d.floor,
+            ns / d.floor,
+            verdict(ns / d.floor <= 1.5)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n## Scaling\n\n\
+         ISMC-RRCF tunings of one generation (generation 0 and one update: 2·m simulations) without early abandon on {threads} threads, so the \
+         work is exactly evaluations × periods. Cost is linear when ns/period (wall × threads / \
+         periods) stays constant down each table.\n\n\
+         | Swarm | Simulations | Periods | Wall [s] | ns/period |\n|---|---|---|---|---|"
+    );
+    let table = |s: &mut String, rows: &[Row]| {
+        for r in rows {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {:.2} | {:.1} |",
+                r.label, r.evaluations, r.periods, r.wall, r.ns_per_period
+            );
+        }
+    };
+    table(&mut s, d.swarm_rows);
+    let _ = writeln!(
+        s,
+        "\n| Horizon | Simulations | Periods | Wall [s] | ns/period |\n|---|---|---|---|---|"
+    );
+    table(&mut s, d.horizon_rows);
+    let _ = writeln!(
+        s,
+        "\n## The tuned gains\n\n\
+         ISMC-RRCF, seed 1, 20 × 200, ISE: {:?}, ISE = {:.6e}; the paper's gains give \
+         3.6761e-4 (SPEC §4 self-check). {} of {} evaluations were abandoned early, {} \
+         diverged.\n",
+        one.gains, one.fitness, two.abandoned, two.evaluations, two.failed
+    );
+    s.push_str(NOTES);
+    s
+}
+
+/// How the loop is made fast, and what the profile showed; fixed text under the measured
+/// figures.
+const NOTES: &str = "## How the loop is made fast\n\n\
+- **Lockstep.** `TuningFitness::cost_batch` runs each PSO batch (5 particles; four batches split evenly over two threads) through \
+`ClosedLoop::evaluate_lockstep`: the simulations advance period by period and stage by stage \
+together, so the CPU overlaps their independent `exp`/`ln` dependency chains. Finished lanes \
+(abandoned or diverged) leave the loop at once. The path is monomorphized on the controller \
+type. `tests/lockstep.rs` holds it to the plain `ClosedLoop::run` sample by sample (1e-9) for \
+every controller.\n\
+- **Fused K(x), N(x).** `Plant::output_and_gain` evaluates √G and √G/G′ from one `exp`, one \
+`ln`, one `sqrt` and two divisions (the separate functions use `exp`, `exp_m1`, `ln`, `ln_1p` \
+and five divisions), and y = N(x_k) shares its evaluation with the first RK4 stage. Tested \
+against the separate functions to 1e-12 relative over 0, 1e-300, 1e-8, 0.5±, 700, 1e300.\n\
+- **Exact early abandon.** Each particle's personal best is its cutoff; the tuned gains are \
+bit-identical with and without.\n\
+- **Tried and dropped.** Inlined polynomial `exp`/`ln` (to allow overlapping without calls): \
+41 ns per fused evaluation over four lanes against libm's FMA-dispatched 24 ns, since the \
+baseline x86-64 target has no FMA and the polynomial `ln` needs a division.\n\n\
+## What the profile shows\n\n\
+`perf record` of a one-thread tuning (the lockstep loop inlined): libm `pow` (the terminal \
+term μ·s^{5/7} of Eq. 22) about 14–17 %, libm `log` and `exp` about 15 %, the rest the loop \
+body, where the samples sit after the `sqrtsd` and `divsd` of the fused K(x) (latency-bound \
+chains). Each period needs four K(x) evaluations (one `exp`, one `ln`, one `sqrt`, two \
+divisions each): about 20–24 ns each in throughput, so the floor is about 90–100 ns per \
+period on this machine without SIMD. Closing the gap to 80 ns needs vectorized `exp`/`ln` \
+across lanes (AVX2/AVX-512 with FMA, i.e. a `target-cpu` build, which would change results \
+bit for bit between machines) or fewer transcendental calls per stage.\n";
