@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
-use crate::{Error, FiguresArgs};
+use crate::{BenchArgs, Error, FiguresArgs};
 
 /// `cargo xtask`: project automation.
 #[derive(Debug, Parser)]
@@ -23,6 +23,10 @@ pub enum Command {
     /// Rerun the paper's Figs. 8–13: PSO tunings, simulations, CSV data, summary.json,
     /// SVG/PNG pictures and FIGURES.md.
     Figures(FiguresArgs),
+    /// Time the paper's whole PSO tuning (1 and 2 threads, with and without early abandon),
+    /// the simulator per control period against its floor, and the scaling with swarm size
+    /// and horizon; writes docs/PERFORMANCE.md.
+    Bench(BenchArgs),
 }
 
 /// Runs `cli`, printing progress and the result on stdout.
@@ -32,6 +36,16 @@ pub enum Command {
 #[allow(clippy::print_stdout)]
 pub fn run(cli: Cli) -> Result<(), Error> {
     match cli.command {
+        Command::Bench(args) => {
+            let report = crate::bench(&args, &mut |line| println!("{line}"))?;
+            for line in &report.lines {
+                println!("{line}");
+            }
+            if let Some(path) = &report.docs {
+                println!("wrote {}", path.display());
+            }
+            Ok(())
+        }
         Command::Figures(args) => {
             let report = crate::figures(&args, &mut |line| println!("{line}"))?;
             for (claim, verdict) in &report.verdicts {

@@ -11,6 +11,10 @@
 //!   the `pso` crate, simulates the paper's scenario with `scenarios` (plant: `ipmc-plant`,
 //!   controller law: `ismc`), and writes CSV data, `summary.json`, SVG/PNG pictures (plotters)
 //!   and `FIGURES.md`, each file atomically.
+//! - [`BenchArgs`] / [`bench()`]: `cargo xtask bench`, the paper's whole PSO tuning timed on 1
+//!   and 2 threads with the simulator's ns per control period against its floor, early-abandon
+//!   savings and the scaling with swarm size and horizon; writes `docs/PERFORMANCE.md`
+//!   ([`BenchReport`]).
 //! - [`project_root`]: the workspace root, from `CARGO_MANIFEST_DIR`.
 //! - [`Error`]: every failure, printed by the binary on one line with exit code 2.
 //!
@@ -25,11 +29,13 @@
 
 #![deny(missing_docs)]
 
+mod bench;
 mod cli;
 mod error;
 mod figures;
 mod output;
 
+pub use crate::bench::{BenchArgs, BenchReport, run as bench};
 pub use crate::cli::{Cli, Command, run};
 pub use crate::error::Error;
 pub use crate::figures::{FiguresArgs, FiguresReport, default_out, run as figures};
