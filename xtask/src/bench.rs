@@ -4,11 +4,14 @@
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use std::sync::Mutex;
 use std::time::Instant;
+
+use pso::{Batch, Evaluation, Fitness, Pso};
 
 use scenarios::{
     Action, ClosedLoop, ControllerConfig, ControllerKind, Divergence, Observation, Scenario,
-    TuneResult, TuneSettings, Waveform, tune,
+    ScenarioError, TuneResult, TuneSettings, TuningFitness, Waveform, tune,
 };
 
 use crate::Error;
@@ -61,6 +64,122 @@ fn timed_tune(
     let controller = ControllerConfig::new(kind, Vec::new());
     pool.install(|| tune(scenario, &controller, settings, &mut ()))
         .map_err(|e| Error::run(format!("tune {}", kind.name()), e))
+}
+
+/// The tuning fitness, recording how many control periods each batch simulates, in call
+/// order (meaningful on one thread, where the batches of a generation run in order).
+struct Counted {
+    inner: TuningFitness,
+    batches: Mutex<Vec<u64>>,
+}
+
+impl Fitness for Counted {
+    type Error = ScenarioError;
+
+    fn cost(&self, position: &[f64]) -> Result<f64, ScenarioError> {
+        self.inner.cost(position)
+    }
+
+    fn monotone(&self) -> bool {
+        self.inner.monotone()
+    }
+
+    fn cost_with_cutoff(&self, position: &[f64], cutoff: f64) -> Result<Evaluation, ScenarioError> {
+        self.inner.cost_with_cutoff(position, cutoff)
+    }
+
+    fn cost_batch(&self, batch: Batch<'_>, results: &mut [Result<Evaluation, ScenarioError>]) {
+        let before = self.inner.simulated_periods();
+        self.inner.cost_batch(batch, results);
+        let periods = self.inner.simulated_periods() - before;
+        if let Ok(mut batches) = self.batches.lock() {
+            batches.push(periods);
+        }
+    }
+}
+
+/// How evenly a generation's work splits over two threads, from the periods of each batch.
+#[derive(Debug, Clone, Copy)]
+struct Balance {
+    /// Σ work / Σ max(first half, second half): the speed-up of the static halving rayon
+    /// starts from.
+    halves: f64,
+    /// Σ work / Σ max(work / 2, largest batch): the best any two-thread schedule could do.
+    best: f64,
+}
+
+/// The paper's ISMC-RRCF tuning on one thread, as `scenarios::tune` runs it, recording the
+/// work of every batch; returns the result and the two-thread balance bound.
+fn counted_tune(scenario: &Scenario, settings: &TuneSettings) -> Result<(Timed, Balance), Error> {
+    let kind = ControllerKind::IsmcRrcf;
+    let mut sc = scenario.clone();
+    sc.controller =
+        ControllerConfig::new(kind, kind.search_bounds().iter().map(|b| b.upper).collect());
+    let evaluator = sc
+        .evaluator()
+        .map_err(|e| Error::run("paper scenario", e))?;
+    let fitness = Counted {
+        inner: TuningFitness::new(evaluator, settings.criterion),
+        batches: Mutex::new(Vec::new()),
+    };
+    let config = pso::Config::builder(kind.search_bounds().iter().map(|b| (b.lower, b.upper)))
+        .swarm_size(settings.particles)
+        .max_generations(settings.generations)
+        .seed(settings.seed)
+        .early_abandon(settings.early_abandon)
+        .batch_size(settings.batch_size)
+        .build()
+        .map_err(|e| Error::run("PSO configuration", e))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| Error::run("rayon pool", e))?;
+    let before = cpu_seconds();
+    let start = Instant::now();
+    let result = pool
+        .install(|| Pso::new(config).run(&fitness, &mut ()))
+        .map_err(|e| Error::run("tune ismc-rrcf", e))?;
+    let wall_seconds = start.elapsed().as_secs_f64();
+    let cpu = cpu_seconds()
+        .zip(before)
+        .map(|(after, before)| after - before);
+    let batches = fitness.batches.into_inner().unwrap_or_default();
+    let per_generation = settings
+        .particles
+        .div_ceil(settings.batch_size.max(1))
+        .max(1);
+    let (mut total, mut halves, mut best) = (0.0, 0.0, 0.0);
+    for generation in batches.chunks(per_generation) {
+        let work: Vec<f64> = generation.iter().map(|&p| p as f64).collect();
+        let sum: f64 = work.iter().sum();
+        let first = work.get(..work.len().div_ceil(2)).unwrap_or(&[]);
+        let first: f64 = first.iter().sum();
+        total += sum;
+        halves += first.max(sum - first);
+        best += (sum / 2.0).max(work.iter().copied().fold(0.0, f64::max));
+    }
+    let full = sc.simulation.periods().unwrap_or(0) as u64;
+    let result = TuneResult {
+        controller: kind,
+        bounds: kind.search_bounds(),
+        gains: result.best_position,
+        fitness: result.best_fitness,
+        criterion: settings.criterion,
+        evaluations: result.evaluations,
+        abandoned: result.abandoned_evaluations,
+        failed: result.failed_evaluations,
+        generations: result.generations,
+        stop_reason: result.stop_reason,
+        seed: settings.seed,
+        wall_seconds,
+        simulated_periods: fitness.inner.simulated_periods(),
+        full_periods: full.saturating_mul(result.evaluations as u64),
+    };
+    let balance = Balance {
+        halves: total / halves.max(1.0),
+        best: total / best.max(1.0),
+    };
+    Ok((Timed { result, cpu }, balance))
 }
 
 /// ns per control period of one lockstep of `LANES` simulations of `controller` on this
@@ -171,7 +290,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
     let paper = TuneSettings::default();
 
     progress("full tuning, ISMC-RRCF 20 x 200, 1 thread ...");
-    let one_timed = timed(&scenario, ControllerKind::IsmcRrcf, &paper, 1)?;
+    let (one_timed, balance) = counted_tune(&scenario, &paper)?;
     progress(&format!("full tuning, {threads} threads ..."));
     let two_timed = timed(&scenario, ControllerKind::IsmcRrcf, &paper, threads)?;
     let (one, two) = (&one_timed.result, &two_timed.result);
@@ -240,7 +359,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             format!("{particles} particles × 1 generation, 5 s"),
             &short,
             &settings,
-            threads,
+            1,
         )?);
     }
     let mut horizon_rows = Vec::new();
@@ -256,7 +375,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             format!("20 particles × 1 generation, {horizon} s"),
             &sc,
             &settings,
-            threads,
+            1,
         )?);
     }
     let load_after = load_average();
@@ -282,6 +401,10 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         format!(
             "speed-up 1 → {threads} threads: {speedup:.2}× [target ≥ 1.8×: {}]",
             verdict(speedup >= 1.8)
+        ),
+        format!(
+            "work balance of the 4 batches per generation over 2 threads (from the periods each batch simulated): speed-up bound {:.2}× for rayon's static halves, {:.2}× for the best schedule",
+            balance.halves, balance.best
         ),
         format!(
             "simulations/s: {:.0} on {threads} threads, {:.0} on 1",
@@ -333,6 +456,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             load_after,
             one: &one_timed,
             two: &two_timed,
+            balance,
             without: &without,
             identical,
             floor,
@@ -354,6 +478,7 @@ struct Document<'a> {
     load_after: Option<String>,
     one: &'a Timed,
     two: &'a Timed,
+    balance: Balance,
     without: &'a TuneResult,
     identical: bool,
     floor: f64,
@@ -394,8 +519,9 @@ fn document(d: &Document<'_>) -> String {
         "## Targets\n\n\
          | Figure | Measured | Target | |\n|---|---|---|---|\n\
          | Full tuning, ISMC-RRCF 20 × 200 ({} simulations of 50 s), {threads} threads | {:.2} s{} | ≤ 5 s | {} |\n\
-         | Full tuning, 1 thread | {:.2} s{} | | |\n\
+         | Full tuning, 1 thread (same configuration through `pso` directly, recording each batch's work) | {:.2} s{} | | |\n\
          | Speed-up 1 → {threads} threads | {speedup:.2}× | ≥ 1.8× | {} |\n\
+         | Speed-up bound from the work balance (4 batches per generation: static halves / best schedule) | {:.2}× / {:.2}× | | |\n\
          | Simulations/s, {threads} threads | {:.0} | | |\n\
          | ns per control period, ISMC-RRCF, one thread, 5 lanes in lockstep | {ismc:.1} ({:.2} ms per 50-s simulation) | ≤ 80 ns (≤ 4 ms) | {} |\n\
          | Floor: the same loop without controller logic | {:.1} ns | | |\n\
@@ -408,6 +534,8 @@ fn document(d: &Document<'_>) -> String {
         one.wall_seconds,
         cpu_note(d.one),
         verdict(speedup >= 1.8),
+        d.balance.halves,
+        d.balance.best,
         two.evaluations as f64 / two.wall_seconds,
         ismc * 50_000.0 * 1e-6,
         verdict(ismc <= 80.0),
@@ -440,9 +568,9 @@ fn document(d: &Document<'_>) -> String {
     let _ = writeln!(
         s,
         "\n## Scaling\n\n\
-         ISMC-RRCF tunings of one generation (generation 0 and one update: 2·m simulations) without early abandon on {threads} threads, so the \
-         work is exactly evaluations × periods. Cost is linear when ns/period (wall × threads / \
-         periods) stays constant down each table.\n\n\
+         ISMC-RRCF tunings of one generation (generation 0 and one update: 2·m simulations) without early abandon on one thread, so the \
+         work is exactly evaluations × periods. Cost is linear when ns/period (wall / periods) \
+         stays constant down each table.\n\n\
          | Swarm | Simulations | Periods | Wall [s] | ns/period |\n|---|---|---|---|---|"
     );
     let table = |s: &mut String, rows: &[Row]| {
@@ -495,7 +623,7 @@ baseline x86-64 target has no FMA and the polynomial `ln` needs a division.\n\n\
 term μ·s^{5/7} of Eq. 22) about 14–17 %, libm `log` and `exp` about 15 %, the rest the loop \
 body, where the samples sit after the `sqrtsd` and `divsd` of the fused K(x) (latency-bound \
 chains). Each period needs four K(x) evaluations (one `exp`, one `ln`, one `sqrt`, two \
-divisions each): about 20–24 ns each in throughput, so the floor is about 90–100 ns per \
-period on this machine without SIMD. Closing the gap to 80 ns needs vectorized `exp`/`ln` \
+divisions each): about 17–24 ns each in throughput over the lanes, so the floor above is \
+almost all libm and the divider, and the ISMC-RRCF law adds one `pow` and four divisions. Closing the gap to 80 ns needs vectorized `exp`/`ln` \
 across lanes (AVX2/AVX-512 with FMA, i.e. a `target-cpu` build, which would change results \
 bit for bit between machines) or fewer transcendental calls per stage.\n";
