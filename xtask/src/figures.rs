@@ -1,5 +1,5 @@
-//! `cargo xtask figures`: reruns the paper's Figs. 8–13 and writes their data, pictures,
-//! `summary.json` and `FIGURES.md`.
+//! `cargo xtask figures`: reruns the paper's Figs. 8–13 and the robustness study of Fig. 14,
+//! and writes their data, pictures, `summary.json` and `FIGURES.md`.
 //!
 //! [`compute`] is the only module that runs the workspace crates; everything after it (CSV,
 //! JSON, pictures, the claims table, the page) works on the plain structs of [`data`].
@@ -8,6 +8,7 @@ mod analysis;
 mod claims;
 mod compute;
 mod data;
+mod fig14;
 mod markdown;
 mod plot;
 mod summary;
@@ -85,9 +86,16 @@ pub fn run(args: &FiguresArgs, progress: &mut dyn FnMut(&str)) -> Result<Figures
     // Fail before the long computation if the output directory cannot be made.
     output::create_dir(&out)?;
     let data = compute::compute(args.seed, args.quick, progress)?;
+    let robustness = fig14::compute(&fig14::nominal(&data), args.seed, args.quick, progress)?;
     let docs = (!args.quick && args.out.is_none()).then(|| project_root().join("docs"));
     progress(&format!("writing {}", out.display()));
-    let (files, claims) = write_all(&data, &out, docs.as_deref(), &args.command())?;
+    let (files, claims) = write_all(
+        &data,
+        Some(&robustness),
+        &out,
+        docs.as_deref(),
+        &args.command(),
+    )?;
     Ok(FiguresReport {
         out,
         files,
@@ -171,9 +179,11 @@ fn write_pso(path: &Path, data: &FigureData) -> Result<(), Error> {
 }
 
 /// Writes every output file of `data` into `out` (and, with `docs`, the page and PNGs there).
-/// Returns the files written and the claims.
+/// Returns the files written and the claims. `robustness` adds fig14, its claim, its
+/// summary.json entry and its section of the page.
 pub(crate) fn write_all(
     data: &FigureData,
+    robustness: Option<&fig14::Fig14>,
     out: &Path,
     docs: Option<&Path>,
     command: &str,
@@ -226,9 +236,29 @@ pub(crate) fn write_all(
         data.fig13_window,
     )?;
 
-    let claims = claims::claims(data);
+    let mut claims = claims::claims(data);
+    if let Some(fig) = robustness {
+        files.extend(fig14::write(out, fig)?);
+        claims.push(fig14::claim(fig));
+    }
+    let mut wrote = |name: &str| {
+        let p = out.join(name);
+        files.push(p.clone());
+        p
+    };
     let summary = summary::summary(data, command, &claims);
     let json_path = wrote("summary.json");
+    let mut summary = serde_json::to_value(&summary).map_err(|e| Error::Encode {
+        path: json_path.clone(),
+        message: e.to_string(),
+    })?;
+    if let (Some(fig), Some(map)) = (robustness, summary.as_object_mut()) {
+        let entry = serde_json::to_value(fig14::summary(fig)).map_err(|e| Error::Encode {
+            path: json_path.clone(),
+            message: e.to_string(),
+        })?;
+        map.insert("fig14".into(), entry);
+    }
     let json = serde_json::to_vec_pretty(&summary).map_err(|e| Error::Encode {
         path: json_path.clone(),
         message: e.to_string(),
@@ -268,13 +298,16 @@ pub(crate) fn write_all(
         wrote(&format!("{stem}.png"));
     }
 
-    let page = markdown::page(data, &claims, command, "");
+    let fig14_section =
+        |images: &str| robustness.map_or_else(String::new, |f| fig14::markdown(f, images));
+    let page = markdown::page(data, &claims, command, "") + &fig14_section("");
     output::write_bytes(&wrote("FIGURES.md"), page.as_bytes())?;
 
     if let Some(docs) = docs {
         let images = docs.join("figures");
         output::create_dir(&images)?;
-        for (stem, _) in &pictures {
+        let fig14_stem = robustness.map(|_| "fig14_robustness");
+        for stem in pictures.iter().map(|(stem, _)| *stem).chain(fig14_stem) {
             let name = format!("{stem}.png");
             let from = out.join(&name);
             let bytes = std::fs::read(&from).map_err(|e| Error::io(&from, e))?;
@@ -282,7 +315,7 @@ pub(crate) fn write_all(
             output::write_bytes(&to, &bytes)?;
             files.push(to);
         }
-        let page = markdown::page(data, &claims, command, "figures/");
+        let page = markdown::page(data, &claims, command, "figures/") + &fig14_section("figures/");
         let to = docs.join("FIGURES.md");
         output::write_bytes(&to, page.as_bytes())?;
         files.push(to);
@@ -467,7 +500,8 @@ pub(crate) mod tests {
         let _ = std::fs::remove_dir_all(&root);
         let (out, docs) = (root.join("out"), root.join("docs"));
         let data = synthetic();
-        let (files, claims) = write_all(&data, &out, None, "cargo xtask figures --quick").unwrap();
+        let (files, claims) =
+            write_all(&data, None, &out, None, "cargo xtask figures --quick").unwrap();
         assert_eq!(claims.len(), 9);
         assert_eq!(files.len(), 6 + 1 + 12 + 1);
         for f in &files {
@@ -490,7 +524,7 @@ pub(crate) mod tests {
         let png = std::fs::read(out.join("fig12_comparison.png")).unwrap();
         assert_eq!(&png[1..4], b"PNG");
 
-        let (files, _) = write_all(&data, &out, Some(&docs), "cargo xtask figures").unwrap();
+        let (files, _) = write_all(&data, None, &out, Some(&docs), "cargo xtask figures").unwrap();
         assert!(files.contains(&docs.join("FIGURES.md")));
         let page = std::fs::read_to_string(docs.join("FIGURES.md")).unwrap();
         assert!(page.contains("![Fig. 8](figures/fig08_pso.png)"));

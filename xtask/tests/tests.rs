@@ -95,6 +95,16 @@ fn quick_figures_are_complete_and_consistent_with_the_summary() {
         expected.push(format!("{stem}.png"));
     }
     expected.extend(["summary.json".into(), "FIGURES.md".into()]);
+    // The robustness study (issue 8).
+    expected.extend(
+        [
+            "fig14_robustness.csv",
+            "fig14_cases.csv",
+            "fig14_robustness.svg",
+            "fig14_robustness.png",
+        ]
+        .map(String::from),
+    );
     let mut present: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -238,13 +248,14 @@ fn quick_figures_are_complete_and_consistent_with_the_summary() {
 
     // The claims table: every claim has a computed verdict, and the page shows them all.
     let claims = summary["claims"].as_array().unwrap();
-    assert_eq!(claims.len(), 9);
+    // Section 5's nine claims and the robustness row of fig14.
+    assert_eq!(claims.len(), 10);
     let page = std::fs::read_to_string(out.join("FIGURES.md")).unwrap();
     assert!(page.contains("**Quick run.**"));
     assert!(page.contains(&format!("```sh\n{}\n```", args.command())));
     for stem in TRAJECTORIES
         .iter()
-        .chain(&["fig08_pso", "fig13_finite_time"])
+        .chain(&["fig08_pso", "fig13_finite_time", "fig14_robustness"])
     {
         assert!(page.contains(&format!("({stem}.png)")), "{stem}");
     }

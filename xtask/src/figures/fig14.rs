@@ -385,12 +385,15 @@ pub(crate) fn write(dir: &Path, fig: &Fig14) -> Result<Vec<PathBuf>, Error> {
 /// The claims-table row "robust against bounded model uncertainty".
 pub(crate) fn claim(fig: &Fig14) -> Claim {
     let rows = rows(fig);
-    let listing = rows
+    let ismc: Vec<&CaseRow> = rows
+        .iter()
+        .filter(|r| r.controller == ControllerKind::IsmcRrcf.name())
+        .collect();
+    let listing = ismc
         .iter()
         .map(|r| {
             format!(
-                "{} {}: {:.0} % complete, {:.0} % within 10× nominal, median ISE {}, p95 {}",
-                r.controller,
+                "{}: {:.1} % complete, {:.1} % within 10× nominal, median ISE {}, p95 {}",
                 r.tuning,
                 100.0 * r.completion_rate,
                 100.0 * r.margin_rate,
@@ -400,10 +403,6 @@ pub(crate) fn claim(fig: &Fig14) -> Claim {
         })
         .collect::<Vec<_>>()
         .join("; ");
-    let ismc: Vec<&CaseRow> = rows
-        .iter()
-        .filter(|r| r.controller == ControllerKind::IsmcRrcf.name())
-        .collect();
     let verdict = if ismc.iter().all(|r| r.margin_rate >= 0.95) {
         Verdict::Holds
     } else {
@@ -414,7 +413,7 @@ pub(crate) fn claim(fig: &Fig14) -> Claim {
         paper: "robust against bounded model uncertainty (the RRCF condition; ISMC-RRCF)".into(),
         ours: format!(
             "over {} plants (Δ of Eq. 19 ∈ [−0.05, 0.05], 10 Table 1 parameters ±10 %, \
-             disturbance on; {}, seed {}): {listing}",
+             disturbance on; {}, seed {}), ISMC-RRCF {listing} (PID and PI-RRCF: Fig. 14)",
             fig.evaluation_set.samples(),
             SET_FILE,
             fig.evaluation_set.seed()
