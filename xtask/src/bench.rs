@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::Instant;
 
-use pso::{Batch, Evaluation, Fitness, Pso};
+use pso::{Batch, Evaluation, Fitness};
 
 use scenarios::{
     Action, ClosedLoop, ControllerConfig, ControllerKind, Divergence, Observation, Scenario,
@@ -108,8 +108,9 @@ struct Balance {
     best: f64,
 }
 
-/// The paper's ISMC-RRCF tuning on one thread, as `scenarios::tune` runs it, recording the
-/// work of every batch; returns the result and the two-thread balance bound.
+/// The paper's ISMC-RRCF tuning on one thread, the swarm of `scenarios::tune`
+/// (`scenarios::run_swarm`) on a [`TuningFitness`] that records the work of every batch;
+/// returns the result and the two-thread balance bound.
 fn counted_tune(scenario: &Scenario, settings: &TuneSettings) -> Result<(Timed, Balance), Error> {
     let kind = ControllerKind::IsmcRrcf;
     let mut sc = scenario.clone();
@@ -122,24 +123,19 @@ fn counted_tune(scenario: &Scenario, settings: &TuneSettings) -> Result<(Timed, 
         inner: TuningFitness::new(evaluator, settings.criterion),
         batches: Mutex::new(Vec::new()),
     };
-    let config = pso::Config::builder(kind.search_bounds().iter().map(|b| (b.lower, b.upper)))
-        .swarm_size(settings.particles)
-        .max_generations(settings.generations)
-        .seed(settings.seed)
-        .early_abandon(settings.early_abandon)
-        .batch_size(settings.batch_size)
-        .build()
-        .map_err(|e| Error::run("PSO configuration", e))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .map_err(|e| Error::run("rayon pool", e))?;
+    let full = sc.simulation.periods().unwrap_or(0) as u64;
     let before = cpu_seconds();
-    let start = Instant::now();
     let result = pool
-        .install(|| Pso::new(config).run(&fitness, &mut ()))
+        .install(|| {
+            scenarios::run_swarm(kind, &fitness, settings, &mut (), full, || {
+                fitness.inner.simulated_periods()
+            })
+        })
         .map_err(|e| Error::run("tune ismc-rrcf", e))?;
-    let wall_seconds = start.elapsed().as_secs_f64();
     let cpu = cpu_seconds()
         .zip(before)
         .map(|(after, before)| after - before);
@@ -158,23 +154,6 @@ fn counted_tune(scenario: &Scenario, settings: &TuneSettings) -> Result<(Timed, 
         halves += first.max(sum - first);
         best += (sum / 2.0).max(work.iter().copied().fold(0.0, f64::max));
     }
-    let full = sc.simulation.periods().unwrap_or(0) as u64;
-    let result = TuneResult {
-        controller: kind,
-        bounds: kind.search_bounds(),
-        gains: result.best_position,
-        fitness: result.best_fitness,
-        criterion: settings.criterion,
-        evaluations: result.evaluations,
-        abandoned: result.abandoned_evaluations,
-        failed: result.failed_evaluations,
-        generations: result.generations,
-        stop_reason: result.stop_reason,
-        seed: settings.seed,
-        wall_seconds,
-        simulated_periods: fitness.inner.simulated_periods(),
-        full_periods: full.saturating_mul(result.evaluations as u64),
-    };
     let balance = Balance {
         halves: total / halves.max(1.0),
         best: total / best.max(1.0),
@@ -519,7 +498,7 @@ fn document(d: &Document<'_>) -> String {
         "## Targets\n\n\
          | Figure | Measured | Target | |\n|---|---|---|---|\n\
          | Full tuning, ISMC-RRCF 20 × 200 ({} simulations of 50 s), {threads} threads | {:.2} s{} | ≤ 5 s | {} |\n\
-         | Full tuning, 1 thread (same configuration through `pso` directly, recording each batch's work) | {:.2} s{} | | |\n\
+         | Full tuning, 1 thread (`scenarios::run_swarm`, recording each batch's work) | {:.2} s{} | | |\n\
          | Speed-up 1 → {threads} threads | {speedup:.2}× | ≥ 1.8× | {} |\n\
          | Speed-up bound from the work balance (4 batches per generation: static halves / best schedule) | {:.2}× / {:.2}× | | |\n\
          | Simulations/s, {threads} threads | {:.0} | | |\n\

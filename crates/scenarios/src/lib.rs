@@ -84,6 +84,6 @@ pub use crate::simulate::{
     Recorder, Run, Sample, SimulationConfig, convergence_time,
 };
 pub use crate::study::{StudyCase, StudyResult, robustness_study};
-pub use crate::tuning::{GainBound, TuneResult, TuneSettings, TuningFitness, tune};
+pub use crate::tuning::{GainBound, TuneResult, TuneSettings, TuningFitness, run_swarm, tune};
 pub use crate::uncertainty::{TruePlant, Uncertainty};
 pub use crate::uncertainty_set::{Draw, Spread, UncertaintySet};

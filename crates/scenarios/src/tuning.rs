@@ -341,10 +341,14 @@ pub fn tune<O: Observer + ?Sized>(
     )
 }
 
-/// The swarm of [`tune`] on any fitness (also `robust::tune_robust`'s): `settings` over
-/// `kind`'s search box. `periods_per_evaluation` and `simulated_periods` fill the work
+/// The swarm of [`tune`] on any fitness (also [`crate::tune_robust`]'s, or a wrapper of
+/// [`TuningFitness`] that watches the work): `settings` over `kind`'s search box, with the
+/// SPEC §5 swarm of [`tune`]. `periods_per_evaluation` and `simulated_periods` fill the work
 /// counters of the result.
-pub(crate) fn run_swarm<F, O>(
+///
+/// # Errors
+/// [`ScenarioError::Pso`] for swarm settings that do not build.
+pub fn run_swarm<F, O>(
     kind: ControllerKind,
     fitness: &F,
     settings: &TuneSettings,
