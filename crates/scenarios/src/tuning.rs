@@ -201,7 +201,7 @@ impl Fitness for TuningFitness {
 /// The runs of `controllers` in lockstep, monomorphized on their concrete type when they all
 /// share one kind (they do in a tuning: one scenario, one kind), so the control law inlines
 /// into the loop.
-fn lockstep(
+pub(crate) fn lockstep(
     closed_loop: &ClosedLoop<Waveform, Waveform>,
     controllers: &mut [AnyController],
     cutoffs: &[Option<Cutoff>],
