@@ -7,11 +7,11 @@
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use pso::{Evaluation, Fitness, Observer};
+use pso::{Batch, Evaluation, Fitness, Observer};
 
-use crate::tuning::run_swarm;
+use crate::tuning::{lockstep, run_swarm};
 use crate::{
-    ControllerConfig, Criterion, Cutoff, DIVERGED_PENALTY, Evaluator, Outcome, Scenario,
+    ControllerConfig, Criterion, Cutoff, DIVERGED_PENALTY, Evaluator, Outcome, Run, Scenario,
     ScenarioError, TuneResult, TuneSettings, UncertaintySet, quantile,
 };
 
@@ -191,25 +191,46 @@ impl RobustFitness {
         })
     }
 
+    /// The cutoff of a run under `limit` (none for +∞).
+    fn cutoff(&self, limit: Option<f64>) -> Result<Option<Cutoff>, ScenarioError> {
+        match limit {
+            Some(l) if l.is_finite() => Ok(Some(Cutoff::new(self.criterion, l.max(0.0))?)),
+            _ => Ok(None),
+        }
+    }
+
     fn run(
         &self,
         evaluator: &Evaluator,
         gains: &[f64],
         limit: Option<f64>,
-    ) -> Result<crate::Run, ScenarioError> {
-        let cutoff = match limit {
-            Some(l) if l.is_finite() => Some(Cutoff::new(self.criterion, l.max(0.0))?),
-            _ => None,
+    ) -> Result<Run, ScenarioError> {
+        let cutoff = self.cutoff(limit)?;
+        // A lockstep of one lane, so a candidate costs, to the bit, what it costs in a batch
+        // (`evaluate` differs from the lockstep by rounding).
+        let mut controllers = [evaluator.controller(gains)?];
+        let run = match lockstep(evaluator.closed_loop(), &mut controllers, &[cutoff]).pop() {
+            Some(run) => run,
+            // The lockstep returns one run per controller; this is never taken.
+            None => evaluator.evaluate(gains, cutoff)?,
         };
-        let run = evaluator.evaluate(gains, cutoff)?;
+        Ok(self.counted(run))
+    }
+
+    /// `run`, its periods counted.
+    fn counted(&self, run: Run) -> Run {
         self.periods
             .fetch_add(run.metrics.periods as u64, Ordering::Relaxed);
-        Ok(run)
+        run
     }
 
     fn nominal_cost(&self, gains: &[f64], limit: Option<f64>) -> Result<Evaluation, ScenarioError> {
-        let run = self.run(&self.nominal, gains, limit)?;
-        let value = run.metrics.get(self.criterion);
+        Self::nominal_evaluation(self.run(&self.nominal, gains, limit)?, self.criterion)
+    }
+
+    /// The nominal run's evaluation; divergence is an error.
+    fn nominal_evaluation(run: Run, criterion: Criterion) -> Result<Evaluation, ScenarioError> {
+        let value = run.metrics.get(criterion);
         match run.outcome {
             Outcome::Completed => Ok(Evaluation::Complete(value)),
             Outcome::Abandoned { lower_bound, .. } => Ok(Evaluation::Abandoned { lower_bound }),
@@ -223,14 +244,78 @@ impl RobustFitness {
         gains: &[f64],
         limit: Option<f64>,
     ) -> Result<Evaluation, ScenarioError> {
-        let run = self.run(sample, gains, limit)?;
+        Ok(self.sample_evaluation(&self.run(sample, gains, limit)?))
+    }
+
+    /// A sample run's evaluation; divergence costs [`DIVERGED_PENALTY`] + the partial criterion.
+    fn sample_evaluation(&self, run: &Run) -> Evaluation {
         let value = run.metrics.get(self.criterion);
-        Ok(match run.outcome {
+        match run.outcome {
             Outcome::Completed => Evaluation::Complete(value),
             Outcome::Abandoned { lower_bound, .. } => Evaluation::Abandoned { lower_bound },
             Outcome::Diverged { .. } => Evaluation::Complete(DIVERGED_PENALTY + value),
+        }
+    }
+
+    /// After the nominal run: the candidate's state, or its final evaluation if the nominal
+    /// run was abandoned.
+    fn start(&self, nominal: Evaluation, cutoff: f64) -> Result<Candidate, Evaluation> {
+        let bounded = cutoff.is_finite() && self.objective.monotone();
+        let nominal = match nominal {
+            Evaluation::Complete(v) => v,
+            abandoned @ Evaluation::Abandoned { .. } => return Err(abandoned),
+        };
+        // Under the worst case, a sample whose partial cost exceeds this cannot beat the
+        // cutoff: its lower bound alone gives nominal + weight·partial > cutoff.
+        let sample_limit = (bounded && self.objective == Objective::Worst && self.weight > 0.0)
+            .then(|| (cutoff - nominal) / self.weight);
+        Ok(Candidate {
+            nominal,
+            cutoff,
+            bounded,
+            sample_limit,
+            costs: Vec::with_capacity(self.samples.len()),
         })
     }
+
+    /// Adds one sample's evaluation to `candidate`; the final evaluation if the candidate is
+    /// abandoned (or `None` to go on).
+    fn step(&self, candidate: &mut Candidate, sample: Evaluation) -> Option<Evaluation> {
+        let n = self.samples.len();
+        match sample {
+            Evaluation::Complete(c) => candidate.costs.push(c),
+            Evaluation::Abandoned { lower_bound } => {
+                return Some(Evaluation::Abandoned {
+                    lower_bound: candidate.nominal + self.weight * lower_bound,
+                });
+            }
+        }
+        if candidate.bounded && candidate.costs.len() < n {
+            // The samples not run yet cost at least 0.
+            let mut partial = candidate.costs.clone();
+            partial.resize(n, 0.0);
+            let lower_bound = candidate.nominal + self.weight * self.objective.of(&partial);
+            if lower_bound >= candidate.cutoff {
+                return Some(Evaluation::Abandoned { lower_bound });
+            }
+        }
+        None
+    }
+
+    /// The cost of a candidate that ran every sample.
+    fn finish(&self, candidate: &Candidate) -> Evaluation {
+        Evaluation::Complete(candidate.nominal + self.weight * self.objective.of(&candidate.costs))
+    }
+}
+
+/// A candidate being scored: its nominal cost, cutoffs and the sample costs so far.
+#[derive(Debug)]
+struct Candidate {
+    nominal: f64,
+    cutoff: f64,
+    bounded: bool,
+    sample_limit: Option<f64>,
+    costs: Vec<f64>,
 }
 
 impl Fitness for RobustFitness {
@@ -247,38 +332,117 @@ impl Fitness for RobustFitness {
 
     fn cost_with_cutoff(&self, position: &[f64], cutoff: f64) -> Result<Evaluation, ScenarioError> {
         let bounded = cutoff.is_finite() && self.objective.monotone();
-        let nominal = match self.nominal_cost(position, bounded.then_some(cutoff))? {
-            Evaluation::Complete(v) => v,
-            abandoned @ Evaluation::Abandoned { .. } => return Ok(abandoned),
+        let nominal = self.nominal_cost(position, bounded.then_some(cutoff))?;
+        let mut candidate = match self.start(nominal, cutoff) {
+            Ok(candidate) => candidate,
+            Err(done) => return Ok(done),
         };
-        // Under the worst case, a sample whose partial cost exceeds this cannot beat the
-        // cutoff: its lower bound alone gives nominal + weight·partial > cutoff.
-        let sample_limit = (bounded && self.objective == Objective::Worst && self.weight > 0.0)
-            .then(|| (cutoff - nominal) / self.weight);
-        let n = self.samples.len();
-        let mut costs = Vec::with_capacity(n);
         for sample in &self.samples {
-            match self.sample_cost(sample, position, sample_limit)? {
-                Evaluation::Complete(c) => costs.push(c),
-                Evaluation::Abandoned { lower_bound } => {
-                    return Ok(Evaluation::Abandoned {
-                        lower_bound: nominal + self.weight * lower_bound,
-                    });
-                }
+            let evaluation = self.sample_cost(sample, position, candidate.sample_limit)?;
+            if let Some(done) = self.step(&mut candidate, evaluation) {
+                return Ok(done);
             }
-            if bounded && costs.len() < n {
-                // The samples not run yet cost at least 0.
-                let mut partial = costs.clone();
-                partial.resize(n, 0.0);
-                let lower_bound = nominal + self.weight * self.objective.of(&partial);
-                if lower_bound >= cutoff {
-                    return Ok(Evaluation::Abandoned { lower_bound });
+        }
+        Ok(self.finish(&candidate))
+    }
+
+    /// The batch in lockstep ([`crate::ClosedLoop::evaluate_lockstep`]): the nominal runs of
+    /// all particles together, then, sample by sample, the runs of the particles still in the
+    /// race. Each lane computes what it would alone, so the costs are bit-identical to
+    /// [`RobustFitness::cost_with_cutoff`].
+    fn cost_batch(&self, batch: Batch<'_>, results: &mut [Result<Evaluation, ScenarioError>]) {
+        let positions: Vec<&[f64]> = batch.positions().collect();
+        let cutoffs: Vec<f64> = batch.cutoffs().collect();
+        // The nominal runs: every particle.
+        let nominal: Vec<(usize, Option<f64>)> = cutoffs
+            .iter()
+            .enumerate()
+            .map(|(slot, &cutoff)| {
+                let bounded = cutoff.is_finite() && self.objective.monotone();
+                (slot, bounded.then_some(cutoff))
+            })
+            .collect();
+        let mut alive: Vec<(usize, Candidate)> = Vec::with_capacity(positions.len());
+        for (slot, run) in self.lockstep(&self.nominal, &positions, &nominal, results) {
+            let started = Self::nominal_evaluation(run, self.criterion).map(|nominal| {
+                self.start(nominal, cutoffs.get(slot).copied().unwrap_or(f64::INFINITY))
+            });
+            match started {
+                Ok(Ok(candidate)) => alive.push((slot, candidate)),
+                Ok(Err(done)) => set(results, slot, Ok(done)),
+                Err(e) => set(results, slot, Err(e)),
+            }
+        }
+        for sample in &self.samples {
+            if alive.is_empty() {
+                return;
+            }
+            let lanes: Vec<(usize, Option<f64>)> = alive
+                .iter()
+                .map(|(slot, c)| (*slot, c.sample_limit))
+                .collect();
+            let runs = self.lockstep(sample, &positions, &lanes, results);
+            let mut candidates = std::mem::take(&mut alive).into_iter();
+            for (slot, run) in runs {
+                // Runs come back in lane order; lanes that failed to build are skipped.
+                let Some((_, mut candidate)) = candidates.by_ref().find(|(s, _)| *s == slot) else {
+                    continue;
+                };
+                match self.step(&mut candidate, self.sample_evaluation(&run)) {
+                    Some(done) => set(results, slot, Ok(done)),
+                    None => alive.push((slot, candidate)),
                 }
             }
         }
-        Ok(Evaluation::Complete(
-            nominal + self.weight * self.objective.of(&costs),
-        ))
+        for (slot, candidate) in &alive {
+            set(results, *slot, Ok(self.finish(candidate)));
+        }
+    }
+}
+
+impl RobustFitness {
+    /// The runs of `lanes` (slot, limit) on `evaluator` in lockstep, as (slot, run), counted.
+    /// A lane whose controller or cutoff fails to build gets its error in `results` and no run.
+    fn lockstep(
+        &self,
+        evaluator: &Evaluator,
+        positions: &[&[f64]],
+        lanes: &[(usize, Option<f64>)],
+        results: &mut [Result<Evaluation, ScenarioError>],
+    ) -> Vec<(usize, Run)> {
+        let mut controllers = Vec::with_capacity(lanes.len());
+        let mut cutoffs = Vec::with_capacity(lanes.len());
+        let mut slots = Vec::with_capacity(lanes.len());
+        for &(slot, limit) in lanes {
+            let built = self.cutoff(limit).and_then(|cutoff| {
+                let position = positions.get(slot).copied().unwrap_or_default();
+                Ok((evaluator.controller(position)?, cutoff))
+            });
+            match built {
+                Ok((controller, cutoff)) => {
+                    controllers.push(controller);
+                    cutoffs.push(cutoff);
+                    slots.push(slot);
+                }
+                Err(e) => set(results, slot, Err(e)),
+            }
+        }
+        let runs = lockstep(evaluator.closed_loop(), &mut controllers, &cutoffs);
+        slots
+            .into_iter()
+            .zip(runs)
+            .map(|(slot, run)| (slot, self.counted(run)))
+            .collect()
+    }
+}
+
+fn set(
+    results: &mut [Result<Evaluation, ScenarioError>],
+    slot: usize,
+    value: Result<Evaluation, ScenarioError>,
+) {
+    if let Some(result) = results.get_mut(slot) {
+        *result = value;
     }
 }
 
@@ -405,5 +569,122 @@ mod tests {
             ),
             Err(ScenarioError::InvalidRobustSetting { .. })
         ));
+    }
+
+    /// The default, particle-by-particle [`Fitness::cost_batch`] of a [`RobustFitness`].
+    struct PerParticle<'a>(&'a RobustFitness);
+
+    impl Fitness for PerParticle<'_> {
+        type Error = ScenarioError;
+        fn cost(&self, position: &[f64]) -> Result<f64, ScenarioError> {
+            self.0.cost(position)
+        }
+        fn monotone(&self) -> bool {
+            self.0.monotone()
+        }
+        fn cost_with_cutoff(&self, p: &[f64], cutoff: f64) -> Result<Evaluation, ScenarioError> {
+            self.0.cost_with_cutoff(p, cutoff)
+        }
+    }
+
+    #[test]
+    fn lockstep_batch_is_bit_identical_to_particle_by_particle() {
+        let paper = [42.02, 90.68, 0.89, 0.34, 0.0013];
+        let soft = [10.0, 20.0, 0.5, 2.0, 0.005];
+        for objective in [Objective::Worst, Objective::Q95, Objective::MeanStd(1.0)] {
+            let f = fitness(objective);
+            let full = f.breakdown(&paper).unwrap();
+            // Unbounded, abandoned on the nominal run, between samples, inside a sample, a
+            // sample limit of 0, and an invalid candidate (a negative gain).
+            let candidates: [(&[f64], f64); 7] = [
+                (&paper, f64::INFINITY),
+                (&paper, full.nominal / 2.0),
+                (&paper, full.cost / 2.0),
+                (&paper, full.nominal + 0.9 * full.robust),
+                (&soft, f64::INFINITY),
+                (&soft, 1e-12),
+                (&[-1.0, 2.0, 0.5, 2.0, 0.005], f64::INFINITY),
+            ];
+            let positions: Vec<f64> = candidates.iter().flat_map(|(p, _)| p.to_vec()).collect();
+            let cutoffs: Vec<f64> = candidates.iter().map(|(_, c)| *c).collect();
+            let batch = Batch::new(&positions, 5, Some(&cutoffs));
+            let mut results: Vec<Result<Evaluation, ScenarioError>> = (0..candidates.len())
+                .map(|_| Ok(Evaluation::Complete(f64::NAN)))
+                .collect();
+            let before = f.simulated_periods();
+            f.cost_batch(batch, &mut results);
+            let batch_periods = f.simulated_periods() - before;
+            let before = f.simulated_periods();
+            for ((position, cutoff), batched) in candidates.iter().zip(&results) {
+                let alone = f.cost_with_cutoff(position, *cutoff);
+                match (batched, &alone) {
+                    (Ok(b), Ok(a)) => assert_eq!(b, a, "{objective:?} {position:?} {cutoff}"),
+                    (Err(b), Err(a)) => assert_eq!(b.to_string(), a.to_string()),
+                    other => panic!("{objective:?}: {other:?}"),
+                }
+            }
+            assert_eq!(f.simulated_periods() - before, batch_periods);
+            assert!(results.iter().any(Result::is_err));
+            if objective.monotone() {
+                assert!(
+                    results
+                        .iter()
+                        .any(|r| matches!(r, Ok(Evaluation::Abandoned { .. })))
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn robust_tuning_is_the_same_with_lockstep_batches() {
+        let mut scenario = Scenario::paper();
+        scenario.simulation.horizon = 0.5;
+        let robust = RobustSettings {
+            set: UncertaintySet::new(3, 5)
+                .unwrap()
+                .with_output(Spread::uniform(-0.05, 0.05).unwrap()),
+            objective: Objective::Worst,
+            weight: 1.0,
+        };
+        let settings = TuneSettings {
+            particles: 6,
+            generations: 4,
+            batch_size: 3,
+            ..TuneSettings::default()
+        };
+        let controller = ControllerConfig::paper();
+        let batched = tune_robust(&scenario, &controller, &robust, &settings, &mut ()).unwrap();
+        scenario.controller = ControllerConfig {
+            gains: controller
+                .kind
+                .search_bounds()
+                .iter()
+                .map(|b| b.upper)
+                .collect(),
+            ..controller.clone()
+        };
+        let f = RobustFitness::new(
+            &scenario,
+            &robust.set,
+            robust.objective,
+            robust.weight,
+            settings.criterion,
+        )
+        .unwrap();
+        let alone = run_swarm(
+            controller.kind,
+            &PerParticle(&f),
+            &settings,
+            &mut (),
+            f.periods_per_evaluation(),
+            || f.simulated_periods(),
+        )
+        .unwrap();
+        assert!(batched.tuning.abandoned > 0);
+        assert_eq!(batched.tuning.gains, alone.gains);
+        assert_eq!(batched.tuning.fitness, alone.fitness);
+        assert_eq!(batched.tuning.abandoned, alone.abandoned);
+        assert_eq!(batched.tuning.failed, alone.failed);
+        assert_eq!(batched.tuning.simulated_periods, alone.simulated_periods);
     }
 }
