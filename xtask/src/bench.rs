@@ -190,14 +190,20 @@ fn scaling_row(
     settings: &TuneSettings,
     threads: usize,
 ) -> Result<Row, Error> {
-    let result = timed_tune(scenario, ControllerKind::IsmcRrcf, settings, threads)?;
+    // Best of three: the rows are short, and one hiccup of another process would bend the line.
+    let mut wall = f64::INFINITY;
+    let mut result = timed_tune(scenario, ControllerKind::IsmcRrcf, settings, threads)?;
+    for _ in 0..2 {
+        wall = wall.min(result.wall_seconds);
+        result = timed_tune(scenario, ControllerKind::IsmcRrcf, settings, threads)?;
+    }
+    let wall = wall.min(result.wall_seconds);
     Ok(Row {
         label,
         evaluations: result.evaluations,
         periods: result.simulated_periods,
-        wall: result.wall_seconds,
-        ns_per_period: result.wall_seconds * threads as f64 * 1e9
-            / result.simulated_periods.max(1) as f64,
+        wall,
+        ns_per_period: wall * threads as f64 * 1e9 / result.simulated_periods.max(1) as f64,
     })
 }
 
@@ -547,7 +553,7 @@ fn document(d: &Document<'_>) -> String {
     let _ = writeln!(
         s,
         "\n## Scaling\n\n\
-         ISMC-RRCF tunings of one generation (generation 0 and one update: 2·m simulations) without early abandon on one thread, so the \
+         ISMC-RRCF tunings of one generation (generation 0 and one update: 2·m simulations) without early abandon on one thread (best of three), so the \
          work is exactly evaluations × periods. Cost is linear when ns/period (wall / periods) \
          stays constant down each table.\n\n\
          | Swarm | Simulations | Periods | Wall [s] | ns/period |\n|---|---|---|---|---|"
@@ -603,6 +609,21 @@ term μ·s^{5/7} of Eq. 22) about 14–17 %, libm `log` and `exp` about 15 %, th
 body, where the samples sit after the `sqrtsd` and `divsd` of the fused K(x) (latency-bound \
 chains). Each period needs four K(x) evaluations (one `exp`, one `ln`, one `sqrt`, two \
 divisions each): about 17–24 ns each in throughput over the lanes, so the floor above is \
-almost all libm and the divider, and the ISMC-RRCF law adds one `pow` and four divisions. Closing the gap to 80 ns needs vectorized `exp`/`ln` \
+almost all libm and the divider, and the ISMC-RRCF law adds one `pow` and four divisions.\n\n\
+## What would close the gaps\n\n\
+- **Controller ratio (ISMC-RRCF, PI-RRCF just over 1.5).** ISMC-RRCF: libm `pow` for \
+s^{5/7} is the one big cost; `exp(5/7·ln|s|)` measured 17 against 25 ns per evaluation over \
+five lanes (3e-15 relative of `powf`), which would bring the ratio to about 1.4, but it is a \
+change to `ismc::OddPower::apply`, shared with the plain path and pinned by that crate's \
+tests. PI-RRCF: its realization needs K(v) at the controller's own signal v, a fifth fused \
+evaluation per period, which no algebra removes.\n\
+- **Per-period cost (≤ 80 ns) and the 5-s tuning.** The floor is four fused K(x) \
+evaluations per period; the whole tuning at about 100 ns per period is 176 million periods \
+× 100 ns / 2 cores ≈ 9 s. Reaching 5 s needs about 55 ns per period with the controller: \
+SIMD `exp`/`ln` across the lanes of a lockstep (4-wide with FMA), which needs a `target-cpu` \
+build or runtime dispatch (`unsafe` is forbidden in this workspace), or a stronger exact \
+early abandon (today most of the ISE is the unavoidable error at each reference step, so the \
+partial cost passes a personal best late: 88 % of the evaluations are abandoned but only \
+12 % of the periods are saved).\n Closing the gap to 80 ns needs vectorized `exp`/`ln` \
 across lanes (AVX2/AVX-512 with FMA, i.e. a `target-cpu` build, which would change results \
 bit for bit between machines) or fewer transcendental calls per stage.\n";
