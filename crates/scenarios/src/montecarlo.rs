@@ -13,7 +13,7 @@ use std::ops::Range;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::{Outcome, Scenario, ScenarioError, UncertaintySet};
+use crate::{Outcome, Run, Scenario, ScenarioError, UncertaintySet};
 
 /// The cost a diverged (or abandoned) sample contributes to a robust objective and to the
 /// ranking of the worst sample: this penalty plus the ISE it accumulated before it stopped.
@@ -24,7 +24,7 @@ use crate::{Outcome, Scenario, ScenarioError, UncertaintySet};
 pub const DIVERGED_PENALTY: f64 = 100.0;
 
 /// The fixed number of consecutive samples a parallel task evaluates.
-const CHUNK: usize = 4;
+pub(crate) const CHUNK: usize = 4;
 
 /// How a sample's run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -410,10 +410,20 @@ impl MonteCarlo {
     /// # Errors
     /// A sample plant that does not build (e.g. derived constants out of range).
     pub fn sample(&self, index: usize) -> Result<SampleRecord, ScenarioError> {
-        let scenario = self.set.apply(index, &self.scenario);
+        let scenario = self.sample_scenario(index);
         let run = scenario
             .evaluator()?
             .evaluate(&scenario.controller.gains, None)?;
+        Ok(Self::record(index, scenario, run))
+    }
+
+    /// The scenario of sample `index`: the set's draw applied to this run's scenario.
+    pub(crate) fn sample_scenario(&self, index: usize) -> Scenario {
+        self.set.apply(index, &self.scenario)
+    }
+
+    /// The record of sample `index`, whose scenario is `scenario`, from its run.
+    pub(crate) fn record(index: usize, scenario: Scenario, run: Run) -> SampleRecord {
         let (outcome, stopped_at, reason) = match run.outcome {
             Outcome::Completed => (SampleOutcome::Completed, None, None),
             Outcome::Diverged { t, reason } => {
@@ -422,7 +432,7 @@ impl MonteCarlo {
             Outcome::Abandoned { t, .. } => (SampleOutcome::Abandoned, Some(t), None),
         };
         let m = run.metrics;
-        Ok(SampleRecord {
+        SampleRecord {
             index,
             output: scenario.uncertainty.output,
             relative: scenario.uncertainty.relative,
@@ -435,7 +445,7 @@ impl MonteCarlo {
             peak_control: m.peak_control,
             control_variation: m.control_variation,
             periods: m.periods,
-        })
+        }
     }
 
     /// Runs the samples `indices` in parallel (fixed chunks of consecutive indices on the

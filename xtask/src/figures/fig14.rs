@@ -27,9 +27,13 @@ pub(crate) const SET_FILE: &str = "crates/scenarios/scenarios/robust.toml";
 /// The evaluation set: the tuning set's distribution, another seed, more samples.
 const EVALUATION_SEED: u64 = 2;
 /// Samples of the evaluation set.
-const EVALUATION_SAMPLES: usize = 256;
+const EVALUATION_SAMPLES: usize = 128;
+/// The robust tunings score candidates on the first this many samples of the set file's
+/// tuning set (the figures job's budget: the whole job must run in well under a minute; the
+/// first samples of a set do not depend on its size).
+const TUNING_SAMPLES: usize = 8;
 /// G_max of the robust tunings (20 particles, as SPEC §5; see docs/ROBUSTNESS.md for the cost).
-const ROBUST_GENERATIONS: usize = 40;
+const ROBUST_GENERATIONS: usize = 12;
 /// The weight of the robust term.
 const ROBUST_WEIGHT: f64 = 1.0;
 /// `--quick`: a tiny swarm, a short horizon and few samples (CI only).
@@ -88,12 +92,17 @@ pub(crate) fn compute(
     let path = project_root().join(SET_FILE);
     let what = "fig14 (robustness)";
     let mut scenario = Scenario::load(&path).map_err(|e| Error::run(what, e))?;
-    let mut tuning_set = scenario.uncertainty_set.clone().ok_or_else(|| {
-        Error::Data(format!(
-            "{} has no [uncertainty_set] section",
-            path.display()
-        ))
-    })?;
+    let mut tuning_set = scenario
+        .uncertainty_set
+        .clone()
+        .ok_or_else(|| {
+            Error::Data(format!(
+                "{} has no [uncertainty_set] section",
+                path.display()
+            ))
+        })?
+        .with_samples(TUNING_SAMPLES)
+        .map_err(|e| Error::run(what, e))?;
     let mut evaluation_set = tuning_set
         .clone()
         .with_seed(EVALUATION_SEED)
@@ -121,18 +130,51 @@ pub(crate) fn compute(
         objective: Objective::Worst,
         weight: ROBUST_WEIGHT,
     };
-    let mut robust = Vec::new();
-    let mut cases = Vec::new();
     for controller in nominal {
-        let name = controller.kind.name();
         progress(&format!(
-            "fig14: robust tuning of {name} (nominal ISE + worst ISE over {} samples, {}×{})",
+            "fig14: robust tuning of {} (nominal ISE + worst ISE over {} samples, {}×{})",
+            controller.kind.name(),
             tuning_set.samples(),
             settings.particles,
             settings.generations
         ));
-        let tuned = tune_robust(&scenario, controller, &robust_settings, &settings, &mut ())
-            .map_err(|e| Error::run(format!("robust tuning of {name}"), e))?;
+    }
+    // As the nominal tunings: the swarms side by side on rayon's pool keep both cores busy
+    // (one swarm waits at every generation for its slowest batch); each result is the same
+    // as alone.
+    let tunings: Vec<Result<RobustTuneResult, Error>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = nominal
+            .iter()
+            .map(|controller| {
+                let (scenario, robust_settings, settings) =
+                    (&scenario, &robust_settings, &settings);
+                scope.spawn(move || {
+                    tune_robust(scenario, controller, robust_settings, settings, &mut ()).map_err(
+                        |e| Error::run(format!("robust tuning of {}", controller.kind.name()), e),
+                    )
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(Error::Data("a robust tuning thread panicked".into())))
+            })
+            .collect()
+    });
+    let mut robust = Vec::new();
+    let mut cases = Vec::new();
+    for (controller, tuned) in nominal.iter().zip(tunings) {
+        let tuned = tuned?;
+        let name = controller.kind.name();
+        progress(&format!(
+            "  {name} robust: fitness {:e}, {} evaluations ({} abandoned), {:.1} s",
+            tuned.tuning.fitness,
+            tuned.tuning.evaluations,
+            tuned.tuning.abandoned,
+            tuned.tuning.wall_seconds
+        ));
         if controller.kind == ControllerKind::IsmcRrcf {
             cases.push(StudyCase {
                 tuning: "paper".into(),
