@@ -1,6 +1,6 @@
 //! `scenarios` — run the paper's closed-loop experiments from the command line.
 //!
-//! One module per subcommand (`simulate`, `tune`). Every error, including
+//! One module per subcommand (`simulate`, `tune`, `montecarlo` with `merge`). Every error, including
 //! a bad invocation, is one line on stderr and exit code 2; `--help` and `--version` exit 0.
 
 #![allow(clippy::print_stderr)]
@@ -36,6 +36,49 @@ enum Command {
 
 /// An error for the user: printed as one line.
 type CliError = Box<dyn std::error::Error>;
+
+/// The `--controller` values, shared by the subcommands.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub(crate) enum Kind {
+    IsmcRrcf,
+    PiRrcf,
+    Pid,
+}
+
+impl From<Kind> for scenarios::ControllerKind {
+    fn from(kind: Kind) -> Self {
+        match kind {
+            Kind::IsmcRrcf => Self::IsmcRrcf,
+            Kind::PiRrcf => Self::PiRrcf,
+            Kind::Pid => Self::Pid,
+        }
+    }
+}
+
+/// Applies `--controller` and `--gains` to the scenario's controller. Switching to another
+/// kind of controller needs its gains.
+pub(crate) fn override_controller(
+    scenario: &mut scenarios::Scenario,
+    kind: Option<Kind>,
+    gains: Option<&Vec<f64>>,
+) -> Result<(), CliError> {
+    if let Some(kind) = kind.map(scenarios::ControllerKind::from)
+        && kind != scenario.controller.kind
+    {
+        let gains = gains.cloned().ok_or_else(|| {
+            format!(
+                "--controller {} differs from the scenario's `{}`: give its --gains",
+                kind.name(),
+                scenario.controller.kind.name()
+            )
+        })?;
+        scenario.controller = scenarios::ControllerConfig::new(kind, gains);
+    }
+    if let Some(gains) = gains {
+        scenario.controller.gains.clone_from(gains);
+    }
+    Ok(())
+}
 
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {

@@ -4,13 +4,11 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use clap::ValueEnum;
 use scenarios::{
-    ControllerConfig, ControllerKind, MonteCarlo, MonteCarloSummary, SampleRecord, Scenario, Shard,
-    UncertaintySet, record_line,
+    MonteCarlo, MonteCarloSummary, SampleRecord, Scenario, Shard, UncertaintySet, record_line,
 };
 
-use crate::CliError;
+use crate::{CliError, Kind};
 
 /// Run a controller over the seeded uncertainty set of a scenario file (Monte Carlo).
 #[derive(Debug, clap::Args)]
@@ -59,13 +57,6 @@ pub(crate) struct MergeArgs {
     out: Option<PathBuf>,
 }
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum Kind {
-    IsmcRrcf,
-    PiRrcf,
-    Pid,
-}
-
 /// The scenario and set of a set file: `[uncertainty_set]` is required.
 pub(crate) fn load_set(path: &Path) -> Result<(Scenario, UncertaintySet), CliError> {
     let scenario = Scenario::load(path)?;
@@ -92,26 +83,7 @@ pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError
 
 pub(crate) fn run(args: &Args) -> Result<(), CliError> {
     let (mut scenario, mut set) = load_set(&args.set)?;
-    if let Some(kind) = args.controller {
-        let kind = match kind {
-            Kind::IsmcRrcf => ControllerKind::IsmcRrcf,
-            Kind::PiRrcf => ControllerKind::PiRrcf,
-            Kind::Pid => ControllerKind::Pid,
-        };
-        if kind != scenario.controller.kind {
-            let gains = args.gains.clone().ok_or_else(|| {
-                format!(
-                    "--controller {} differs from the file's `{}`: give its --gains",
-                    kind.name(),
-                    scenario.controller.kind.name()
-                )
-            })?;
-            scenario.controller = ControllerConfig::new(kind, gains);
-        }
-    }
-    if let Some(gains) = &args.gains {
-        scenario.controller.gains.clone_from(gains);
-    }
+    crate::override_controller(&mut scenario, args.controller, args.gains.as_ref())?;
     if let Some(horizon) = args.horizon {
         scenario.simulation.horizon = horizon;
     }

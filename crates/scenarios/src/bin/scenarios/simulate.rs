@@ -4,11 +4,9 @@ use std::io::Write as _;
 use std::path::PathBuf;
 
 use clap::ValueEnum;
-use scenarios::{
-    ControllerConfig, ControllerKind, Outcome, RealizationKind, Sample, Scenario, SwitchingKind,
-};
+use scenarios::{Outcome, RealizationKind, Sample, Scenario, SwitchingKind};
 
-use crate::CliError;
+use crate::{CliError, Kind};
 
 /// Simulate one controller on a scenario (default: the paper's, `scenarios/paper.toml`).
 #[derive(Debug, clap::Args)]
@@ -62,13 +60,6 @@ pub(crate) struct Args {
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
-enum Kind {
-    IsmcRrcf,
-    PiRrcf,
-    Pid,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
 enum SwitchingArg {
     Sat,
     Sign,
@@ -98,27 +89,8 @@ fn scenario(args: &Args) -> Result<Scenario, CliError> {
         Some(path) => Scenario::load(path)?,
         None => Scenario::paper(),
     };
-    if let Some(kind) = args.controller {
-        let kind = match kind {
-            Kind::IsmcRrcf => ControllerKind::IsmcRrcf,
-            Kind::PiRrcf => ControllerKind::PiRrcf,
-            Kind::Pid => ControllerKind::Pid,
-        };
-        if kind != sc.controller.kind {
-            let gains = args.gains.clone().ok_or_else(|| {
-                format!(
-                    "--controller {} differs from the scenario's `{}`: give its --gains",
-                    kind.name(),
-                    sc.controller.kind.name()
-                )
-            })?;
-            sc.controller = ControllerConfig::new(kind, gains);
-        }
-    }
+    crate::override_controller(&mut sc, args.controller, args.gains.as_ref())?;
     let c = &mut sc.controller;
-    if let Some(gains) = &args.gains {
-        c.gains.clone_from(gains);
-    }
     if let Some(sw) = args.switching {
         c.switching = Some(match sw {
             SwitchingArg::Sat => SwitchingKind::Sat,

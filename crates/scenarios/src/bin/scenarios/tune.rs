@@ -11,7 +11,7 @@ use scenarios::{
     tune, tune_robust,
 };
 
-use crate::CliError;
+use crate::{CliError, Kind};
 
 /// Tune a controller's gains by PSO on a scenario (default: the paper's, nominal).
 #[derive(Debug, clap::Args)]
@@ -100,13 +100,6 @@ struct RobustReport {
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
-enum Kind {
-    IsmcRrcf,
-    PiRrcf,
-    Pid,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
 enum FitnessArg {
     Ise,
     Iae,
@@ -165,11 +158,7 @@ pub(crate) fn run(args: &Args) -> Result<(), CliError> {
         (None, None) => Scenario::paper(),
     };
     scenario.disturbed |= args.disturbed;
-    let kind = match args.controller {
-        Kind::IsmcRrcf => ControllerKind::IsmcRrcf,
-        Kind::PiRrcf => ControllerKind::PiRrcf,
-        Kind::Pid => ControllerKind::Pid,
-    };
+    let kind = ControllerKind::from(args.controller);
     let controller = if scenario.controller.kind == kind {
         scenario.controller.clone()
     } else {
