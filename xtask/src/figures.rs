@@ -89,8 +89,20 @@ pub fn run(args: &FiguresArgs, progress: &mut dyn FnMut(&str)) -> Result<Figures
     let out = args.out.clone().unwrap_or_else(default_out);
     // Fail before the long computation if the output directory cannot be made.
     output::create_dir(&out)?;
-    let data = compute::compute(args.seed, args.quick, progress)?;
-    let robustness = fig14::compute(&fig14::nominal(&data), args.seed, args.quick, progress)?;
+    let setup = fig14::setup(args.seed, args.quick, progress)?;
+    // The robust tunings do not need the nominal ones: run side by side, the six swarms keep
+    // both cores busy to the end (each result is the same as alone).
+    let (data, robust) = std::thread::scope(|scope| {
+        let robust = scope.spawn(|| fig14::tune(&setup));
+        let data = compute::compute(args.seed, args.quick, progress);
+        let robust = robust
+            .join()
+            .unwrap_or_else(|_| Err(Error::Data("the robust tunings panicked".into())));
+        (data, robust)
+    });
+    let data = data?;
+    progress("fig14: robust tunings done");
+    let robustness = fig14::compute(setup, robust?, &fig14::nominal(&data), progress)?;
     let docs = (!args.quick && args.out.is_none()).then(|| project_root().join("docs"));
     progress(&format!("writing {}", out.display()));
     let (files, claims) = write_all(

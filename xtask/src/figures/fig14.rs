@@ -1,9 +1,11 @@
 //! Fig. 14 (not in the paper): robustness against bounded model uncertainty, measured.
 //!
 //! PID, PI-RRCF and ISMC-RRCF, each with its nominal-tuned gains (the PSO of Figs. 8 and 12) and
-//! with robust-tuned gains (`scenarios::tune_robust`: nominal ISE + worst ISE over the 16-sample
-//! tuning set of `crates/scenarios/scenarios/robust.toml`), plus the paper's ISMC gains, run over
-//! one evaluation set drawn from the same distribution with another seed (256 samples). The
+//! with robust-tuned gains (`scenarios::tune_robust`: nominal ISE + worst ISE over the first 8
+//! samples of the tuning set of `crates/scenarios/scenarios/robust.toml`, 20 × 12), plus the
+//! paper's ISMC gains, run over one evaluation set drawn from the same distribution with another
+//! seed (128 samples). The budget keeps the figures job well under a minute; docs/ROBUSTNESS.md
+//! has the 16-sample, 20 × 40, 256-sample study. The
 //! picture shows each case's ISE distribution (log scale, one dot per completed sample, the
 //! 5/50/95th percentiles as a box) and its completion rate.
 
@@ -81,14 +83,29 @@ pub(crate) fn nominal(data: &FigureData) -> Vec<ControllerConfig> {
     .collect()
 }
 
-/// Tunes the robust gains of each `nominal` controller (PID, PI-RRCF, ISMC-RRCF with their
-/// nominal-tuned gains) and runs every case over the evaluation set.
-pub(crate) fn compute(
-    nominal: &[ControllerConfig],
+/// The controllers fig14 robust-tunes, in its order, with their default options (those of the
+/// nominal tunings: PI-RRCF model realization, ISMC-RRCF sat with Δ = 0.05).
+const KINDS: [ControllerKind; 3] = [
+    ControllerKind::Pid,
+    ControllerKind::PiRrcf,
+    ControllerKind::IsmcRrcf,
+];
+
+/// What the robust tunings and the evaluation run on: the scenario, both sets, the swarm.
+#[derive(Debug, Clone)]
+pub(crate) struct Setup {
+    scenario: Scenario,
+    tuning_set: UncertaintySet,
+    evaluation_set: UncertaintySet,
+    settings: TuneSettings,
+}
+
+/// Loads the set file and fixes the budget (`quick`: CI's tiny one); announces the tunings.
+pub(crate) fn setup(
     seed: u64,
     quick: bool,
     progress: &mut dyn FnMut(&str),
-) -> Result<Fig14, Error> {
+) -> Result<Setup, Error> {
     let path = project_root().join(SET_FILE);
     let what = "fig14 (robustness)";
     let mut scenario = Scenario::load(&path).map_err(|e| Error::run(what, e))?;
@@ -125,33 +142,46 @@ pub(crate) fn compute(
             .map_err(|e| Error::run(what, e))?;
         scenario.simulation.horizon = horizon;
     }
-    let robust_settings = RobustSettings {
-        set: tuning_set.clone(),
-        objective: Objective::Worst,
-        weight: ROBUST_WEIGHT,
-    };
-    for controller in nominal {
+    for kind in KINDS {
         progress(&format!(
             "fig14: robust tuning of {} (nominal ISE + worst ISE over {} samples, {}×{})",
-            controller.kind.name(),
+            kind.name(),
             tuning_set.samples(),
             settings.particles,
             settings.generations
         ));
     }
-    // As the nominal tunings: the swarms side by side on rayon's pool keep both cores busy
-    // (one swarm waits at every generation for its slowest batch); each result is the same
-    // as alone.
+    Ok(Setup {
+        scenario,
+        tuning_set,
+        evaluation_set,
+        settings,
+    })
+}
+
+/// The robust tunings of [`KINDS`], side by side on rayon's pool (each result is the same as
+/// alone). They do not need the nominal tunings, so the figures job runs them alongside.
+pub(crate) fn tune(setup: &Setup) -> Result<Vec<RobustTuneResult>, Error> {
+    let robust_settings = RobustSettings {
+        set: setup.tuning_set.clone(),
+        objective: Objective::Worst,
+        weight: ROBUST_WEIGHT,
+    };
     let tunings: Vec<Result<RobustTuneResult, Error>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = nominal
+        let handles: Vec<_> = KINDS
             .iter()
-            .map(|controller| {
-                let (scenario, robust_settings, settings) =
-                    (&scenario, &robust_settings, &settings);
+            .map(|&kind| {
+                let robust_settings = &robust_settings;
                 scope.spawn(move || {
-                    tune_robust(scenario, controller, robust_settings, settings, &mut ()).map_err(
-                        |e| Error::run(format!("robust tuning of {}", controller.kind.name()), e),
+                    let controller = ControllerConfig::new(kind, Vec::new());
+                    tune_robust(
+                        &setup.scenario,
+                        &controller,
+                        robust_settings,
+                        &setup.settings,
+                        &mut (),
                     )
+                    .map_err(|e| Error::run(format!("robust tuning of {}", kind.name()), e))
                 })
             })
             .collect();
@@ -163,11 +193,27 @@ pub(crate) fn compute(
             })
             .collect()
     });
-    let mut robust = Vec::new();
+    tunings.into_iter().collect()
+}
+
+/// Runs every case over the evaluation set: each `nominal` controller (PID, PI-RRCF,
+/// ISMC-RRCF with their nominal-tuned gains), its `robust` tuning, and the paper's ISMC gains.
+pub(crate) fn compute(
+    setup: Setup,
+    robust: Vec<RobustTuneResult>,
+    nominal: &[ControllerConfig],
+    progress: &mut dyn FnMut(&str),
+) -> Result<Fig14, Error> {
+    let what = "fig14 (robustness)";
     let mut cases = Vec::new();
-    for (controller, tuned) in nominal.iter().zip(tunings) {
-        let tuned = tuned?;
+    for controller in nominal {
         let name = controller.kind.name();
+        let Some(tuned) = robust
+            .iter()
+            .find(|r| r.tuning.controller == controller.kind)
+        else {
+            return Err(Error::Data(format!("fig14: no robust tuning of {name}")));
+        };
         progress(&format!(
             "  {name} robust: fitness {:e}, {} evaluations ({} abandoned), {:.1} s",
             tuned.tuning.fitness,
@@ -202,22 +248,21 @@ pub(crate) fn compute(
                 "fig14: no robust candidate of {name} completed its nominal run; case left out"
             ));
         }
-        robust.push(tuned);
     }
     progress(&format!(
         "fig14: {} cases over {} samples",
         cases.len(),
-        evaluation_set.samples()
+        setup.evaluation_set.samples()
     ));
-    let results =
-        robustness_study(&scenario, &cases, &evaluation_set).map_err(|e| Error::run(what, e))?;
+    let results = robustness_study(&setup.scenario, &cases, &setup.evaluation_set)
+        .map_err(|e| Error::run(what, e))?;
     Ok(Fig14 {
         results,
         robust,
-        tuning_set,
-        evaluation_set,
-        robust_budget: (settings.particles, settings.generations),
-        horizon: scenario.simulation.horizon,
+        robust_budget: (setup.settings.particles, setup.settings.generations),
+        horizon: setup.scenario.simulation.horizon,
+        tuning_set: setup.tuning_set,
+        evaluation_set: setup.evaluation_set,
     })
 }
 
@@ -475,7 +520,7 @@ pub(crate) fn markdown(fig: &Fig14, images: &str) -> String {
         "## Fig. 14 — robustness over bounded model uncertainty (not in the paper)\n\n\
          ![Fig. 14]({images}fig14_robustness.png)\n\n\
          Each controller with its nominal-tuned gains (the PSO above), with gains robust-tuned \
-         for nominal ISE + {ROBUST_WEIGHT} × worst ISE over the {tuning} samples of `{SET_FILE}` \
+         for nominal ISE + {ROBUST_WEIGHT} × worst ISE over the first {tuning} samples of `{SET_FILE}` \
          (seed {tseed}; {particles} particles × {generations} generations), and ISMC-RRCF with the \
          paper's gains, over {samples} other plants of the same set (seed {eseed}): Δ of Eq. 19 \
          uniform on [−0.05, 0.05], the ten identified Table 1 parameters ±10 %, the disturbance \
