@@ -47,7 +47,11 @@ pub fn run(cli: Cli) -> Result<(), Error> {
             Ok(())
         }
         Command::Figures(args) => {
-            let report = crate::figures(&args, &mut |line| println!("{line}"))?;
+            // Every stage line carries the time since the start, so each phase's cost shows.
+            let start = std::time::Instant::now();
+            let report = crate::figures(&args, &mut |line| {
+                println!("[{:6.1} s] {line}", start.elapsed().as_secs_f64());
+            })?;
             for (claim, verdict) in &report.verdicts {
                 println!("  [{verdict}] {claim}");
             }

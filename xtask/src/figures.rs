@@ -82,10 +82,6 @@ pub fn default_out() -> PathBuf {
 /// Any failure of a simulation or tuning, or of writing a file, as one [`Error`].
 pub fn run(args: &FiguresArgs, progress: &mut dyn FnMut(&str)) -> Result<FiguresReport, Error> {
     let start = Instant::now();
-    // Every stage line carries the time since the start, so each phase's cost can be read off.
-    let progress = &mut |line: &str| {
-        progress(&format!("[{:6.1} s] {line}", start.elapsed().as_secs_f64()));
-    };
     let out = args.out.clone().unwrap_or_else(default_out);
     // Fail before the long computation if the output directory cannot be made.
     output::create_dir(&out)?;
