@@ -306,3 +306,49 @@ fn the_binary_reports_errors_on_one_line_with_exit_code_2() {
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert!(stderr.starts_with("error: cannot write"), "{stderr}");
 }
+
+/// Every file of a quick run into `out`, by name, as bytes.
+fn run_into(out: &Path, threads: usize) -> BTreeMap<String, Vec<u8>> {
+    let _ = std::fs::remove_dir_all(out);
+    let args = FiguresArgs {
+        out: Some(out.to_path_buf()),
+        quick: true,
+        seed: 7,
+    };
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| xtask::figures(&args, &mut |_| {}))
+        .unwrap();
+    let files = std::fs::read_dir(out)
+        .unwrap()
+        .map(|entry| {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read(&path).unwrap())
+        })
+        .collect();
+    std::fs::remove_dir_all(out).unwrap();
+    files
+}
+
+/// Issue 7's determinism promise: the same seed gives byte-identical `summary.json`, CSVs and
+/// pictures across runs and thread counts.
+#[test]
+fn the_same_seed_gives_byte_identical_outputs_on_one_and_two_threads() {
+    let out = std::env::temp_dir().join(format!("xtask-figures-det-{}", std::process::id()));
+    let one = run_into(&out, 1);
+    let two = run_into(&out, 2);
+    assert!(one.contains_key("summary.json") && one.contains_key("fig08_pso.csv"));
+    assert_eq!(
+        one.keys().collect::<Vec<_>>(),
+        two.keys().collect::<Vec<_>>()
+    );
+    for (name, bytes) in &one {
+        assert!(
+            two[name] == *bytes,
+            "{name} differs between 1 and 2 threads"
+        );
+    }
+}
