@@ -6,7 +6,13 @@
 //! evaluated from their Taylor series (radius 2π), above it from closed forms that use
 //! `e^{−x}` only, so nothing overflows for large x either.
 
-/// Below this |x| the Taylor series are used (truncation error < 1e-13 relative there).
+mod table;
+
+pub use table::TABLE_END;
+pub(crate) use table::Table;
+
+/// Below this |x| the Taylor series are used (truncation error at most 2e-13 relative, at the
+/// switch: 1.8e-13 in √G/G′ against 40-digit values).
 pub const SERIES_LIMIT: f64 = 0.5;
 
 /// φ(x) = x / (eˣ − 1), with φ(0) = 1.
@@ -28,19 +34,33 @@ pub fn phi(x: f64) -> f64 {
 pub fn big_g(x: f64) -> f64 {
     if x.abs() < SERIES_LIMIT {
         let x2 = x * x;
-        // Horner form of the series in x².
-        return x2
-            * (1.0 / 8.0
-                + x2 * (-1.0 / 576.0
-                    + x2 * (1.0 / 25920.0
-                        + x2 * (-1.0 / 1_075_200.0
-                            + x2 * (1.0 / 43_545_600.0 + x2 * (-691.0 / 1_207_084_032_000.0))))));
+        return x2 * series_g_over_x2(x2);
     }
     // ln φ = ln x − ln(eˣ − 1) = ln x − x − ln(1 − e^{−x}).
     let em = (-x).exp();
     let phi = x * em / (1.0 - em);
     let ln_phi = x.ln() - x - (-em).ln_1p();
     phi - ln_phi - 1.0
+}
+
+/// √G(x), without the underflow of `big_g(x).sqrt()` below |x| ≈ 1e-154 (where x² underflows):
+/// below [`SERIES_LIMIT`] it is |x|·√(G/x²) from the series.
+#[must_use]
+pub fn sqrt_big_g(x: f64) -> f64 {
+    if x.abs() < SERIES_LIMIT {
+        return x.abs() * series_g_over_x2(x * x).sqrt();
+    }
+    big_g(x).sqrt()
+}
+
+/// G(x)/x² from the series, in Horner form in x².
+#[inline]
+fn series_g_over_x2(x2: f64) -> f64 {
+    1.0 / 8.0
+        + x2 * (-1.0 / 576.0
+            + x2 * (1.0 / 25920.0
+                + x2 * (-1.0 / 1_075_200.0
+                    + x2 * (1.0 / 43_545_600.0 + x2 * (-691.0 / 1_207_084_032_000.0)))))
 }
 
 /// G′(x) = (1 − 1/φ)·φ′(x) = (1 − φ)(x + φ − 1)/x, the derivative of [`big_g`].
@@ -69,27 +89,32 @@ pub fn sqrt_g_over_g_prime(x: f64) -> f64 {
     if x.abs() < 1e-150 {
         return std::f64::consts::SQRT_2;
     }
-    big_g(x).sqrt() / big_g_prime(x)
+    sqrt_big_g(x) / big_g_prime(x)
 }
 
 /// √G(x) and √G(x)/G′(x) together, for the simulator's hot loop: the values of
-/// `big_g(x).sqrt()` and [`sqrt_g_over_g_prime`] (to about 1e-15 relative) from one `exp`,
-/// one `ln`, one `sqrt` and two divisions.
+/// [`sqrt_big_g`] and [`sqrt_g_over_g_prime`] (to their own errors, 2e-13 relative at
+/// most, just below [`SERIES_LIMIT`]; elsewhere 2e-15) without
+/// `exp` or `ln` on the plant's operating range.
 ///
-/// Below [`SERIES_LIMIT`] it *is* those two functions (the series, bit for bit). Above it, with
-/// e = e^{−x}, t = 1 − e and q = x/t: φ = q·e, ln φ = ln q − x (one log instead of `ln x` and
-/// `ln_1p(−e)`), G = φ − ln φ − 1 and G′ = (1 − φ)(x + φ − 1)/x (the `exp_m1` of [`phi`] is
-/// t/e), so √G/G′ = √G · x/((1 − φ)(x + φ − 1)) with a single division, which cannot overflow
-/// for large x.
-///
-/// `exp` and `ln` stay libm's (FMA-dispatched): inlined polynomial versions without FMA were
-/// measured slower in the simulator's lockstep loop (41 against 24 ns per evaluation over four
-/// independent lanes), so they were dropped.
+/// On 0 ≤ x < [`TABLE_END`] they come from a table of degree-5 interpolants of √G/x and
+/// √G/G′ on intervals of width 1/16 (one rounding add, a load and two short polynomials;
+/// see `model/table.rs`). Elsewhere (x ≥ [`TABLE_END`], x < 0 outside the plant's domain, NaN)
+/// they come from the closed forms: below [`SERIES_LIMIT`] in magnitude the series, bit for bit
+/// as [`sqrt_big_g`] and [`sqrt_g_over_g_prime`]; above it, with e = e^{−x}, t = 1 − e and
+/// q = x/t: φ = q·e, ln φ = ln q − x (one log instead of `ln x` and `ln_1p(−e)`),
+/// G = φ − ln φ − 1 and G′ = (1 − φ)(x + φ − 1)/x, so √G/G′ = √G · x/((1 − φ)(x + φ − 1))
+/// with a single division, which cannot overflow for large x.
 #[inline]
 #[must_use]
 pub fn sqrt_g_and_ratio(x: f64) -> (f64, f64) {
+    table::lookup(x).unwrap_or_else(|| closed_forms(x))
+}
+
+/// [`sqrt_g_and_ratio`] outside the table.
+pub(crate) fn closed_forms(x: f64) -> (f64, f64) {
     if x.abs() < SERIES_LIMIT {
-        return (big_g(x).sqrt(), sqrt_g_over_g_prime(x));
+        return (sqrt_big_g(x), sqrt_g_over_g_prime(x));
     }
     let e = (-x).exp();
     let t = 1.0 - e;
@@ -193,24 +218,26 @@ mod tests {
         xs.extend((1..=20_000).map(|i| f64::from(i) * 1e-3));
         for x in xs {
             let (sqrt_g, ratio) = sqrt_g_and_ratio(x);
-            let (g_ref, ratio_ref) = (big_g(x).sqrt(), sqrt_g_over_g_prime(x));
+            let (g_ref, ratio_ref) = (sqrt_big_g(x), sqrt_g_over_g_prime(x));
             for (fused, reference) in [(sqrt_g, g_ref), (ratio, ratio_ref)] {
                 assert!(fused.is_finite(), "x = {x}");
                 if reference == 0.0 {
                     assert_eq!(fused, 0.0, "x = {x}");
                 } else {
                     let relative = (fused - reference).abs() / reference.abs();
+                    // The references' own error: 1.8e-13 just below the switch (series
+                    // truncation), where the table is exact to 2e-15.
                     assert!(
-                        relative <= 1e-12,
+                        relative <= 2e-13,
                         "x = {x}: {fused} vs {reference} ({relative:e})"
                     );
                 }
             }
-            if x < SERIES_LIMIT {
+            if !(0.0..TABLE_END).contains(&x) && x.abs() < SERIES_LIMIT {
                 assert_eq!(
                     (sqrt_g, ratio),
                     (g_ref, ratio_ref),
-                    "series below the switch"
+                    "series outside the table"
                 );
             }
         }

@@ -141,7 +141,7 @@ impl Operator<f64> for NumeratorUncertainty {
         let delta = self.magnitude;
         pointwise_with_chain_rule(
             w,
-            |x| delta * model::big_g(x).sqrt(),
+            |x| delta * model::sqrt_big_g(x),
             |x| delta / (2.0 * model::sqrt_g_over_g_prime(x)),
         )
     }

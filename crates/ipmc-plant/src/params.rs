@@ -145,6 +145,8 @@ pub struct Plant {
     k_coeff: f64,
     /// 3α0·Ke·√(2b) / (a·Ye·H²): N(x) = n_coeff · √G.
     n_coeff: f64,
+    /// The interpolants of [`Plant::output_and_gain`].
+    table: model::Table,
 }
 
 impl Default for Plant {
@@ -201,6 +203,7 @@ impl Plant {
             kappa,
             k_coeff,
             n_coeff,
+            table: model::Table::get(),
         }
     }
 
@@ -245,7 +248,7 @@ impl Plant {
     /// y = N(x) = (3α0·Ke/(a·Ye·H²))·√(2b·G(x)), the curvature output \[1/m\] (Eqs. 16, 17).
     #[must_use]
     pub fn output(&self, x: f64) -> f64 {
-        self.n_coeff * model::big_g(x).sqrt()
+        self.n_coeff * model::sqrt_big_g(x)
     }
 
     /// N(x), K(x) and √G(x) from one fused evaluation ([`model::sqrt_g_and_ratio`]): the
@@ -255,7 +258,10 @@ impl Plant {
     #[inline]
     #[must_use]
     pub fn output_and_gain(&self, x: f64) -> OutputAndGain {
-        let (sqrt_g, ratio) = model::sqrt_g_and_ratio(x);
+        let (sqrt_g, ratio) = self
+            .table
+            .lookup(x)
+            .unwrap_or_else(|| model::closed_forms(x));
         OutputAndGain {
             output: self.n_coeff * sqrt_g,
             gain: self.k_coeff * ratio,
@@ -336,7 +342,7 @@ mod tests {
             let f = p.output_and_gain(x);
             assert_relative_eq!(f.output, p.output(x), max_relative = 1e-12);
             assert_relative_eq!(f.gain, p.gain_k(x), max_relative = 1e-12);
-            assert_relative_eq!(f.sqrt_g, model::big_g(x).sqrt(), max_relative = 1e-12);
+            assert_relative_eq!(f.sqrt_g, model::sqrt_big_g(x), max_relative = 1e-12);
         }
     }
 

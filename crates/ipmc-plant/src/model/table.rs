@@ -1,0 +1,304 @@
+//! Piecewise polynomial interpolants of √G(x)/x and √G(x)/G′(x) on [0, [`TABLE_END`]]: the
+//! simulator's hot loop evaluates K(x) and N(x) four times per control period, and a short
+//! polynomial is several times cheaper than the `exp`, `ln`, `sqrt` and divisions of the
+//! closed forms.
+//!
+//! Both functions are even and analytic on the real line (√(G/x²) and √(G/G′²), G even with
+//! G(x) = x²/8 + O(x⁴)), bounded away from 0 and growing like √x, so an interpolant in each
+//! interval of width 1/16 keeps the *relative* error uniform, down to x = 0 itself. Interval i is
+//! centred at i/16; on it each function is the degree-5 Chebyshev interpolant in the local
+//! variable t = 16·x − i ∈ [−½, ½], stored in powers of t and evaluated by Estrin's scheme
+//! (three independent mul-add pairs, then two levels, so the dependency chain is short). The
+//! interpolation error is below 1e-16 relative (degree 5 at width 1/16 against 40-digit
+//! values, computed when the table was designed); the samples come from [`accurate`], a long
+//! Taylor series below x = 2 and the closed forms above. The unit tests hold the table to
+//! `accurate` within 2e-15 relative (about 9 roundings) and to the crate's own functions within their errors.
+//!
+//! The table (257 intervals × 12 coefficients, 24 KiB) is built once, on first use: nothing
+//! here can fail.
+
+use std::sync::OnceLock;
+
+use super::{sqrt_big_g, sqrt_g_over_g_prime};
+
+/// The table covers 0 ≤ x < `TABLE_END`; past it (and for x < 0, outside the plant's domain)
+/// the closed forms are used.
+pub const TABLE_END: f64 = 16.0;
+
+/// Intervals per unit of x.
+const PER_UNIT: f64 = 16.0;
+
+/// Interval centres 0, 1/16, …, 16, so that [0, 16) lies inside the intervals.
+const INTERVALS: usize = 257;
+
+/// Degree of each interpolant.
+const DEGREE: usize = 5;
+
+/// Adding this to a float s in [0, 2⁵¹) rounds s to the nearest integer n (ties to even) and
+/// leaves n in the low mantissa bits.
+const ROUNDER: f64 = 6_755_399_441_055_744.0; // 1.5 · 2⁵²
+
+/// Mask of the mantissa bits below 2⁵¹.
+const LOW_BITS: u64 = (1 << 51) - 1;
+
+/// Coefficients of one interval, interleaved `[k][function]`: function 0 is √G/x, function 1
+/// is √G/G′, both in powers of t.
+type Interval = [[f64; 2]; DEGREE + 1];
+
+static TABLE: OnceLock<Box<[Interval; INTERVALS]>> = OnceLock::new();
+
+/// A handle on the table, built on first use. [`crate::Plant`] keeps one, so that its hot-loop
+/// evaluations read the table without the synchronisation of the `OnceLock` each time.
+#[derive(Clone, Copy)]
+pub(crate) struct Table(&'static [Interval; INTERVALS]);
+
+impl Table {
+    /// The table.
+    pub(crate) fn get() -> Self {
+        Self(TABLE.get_or_init(build))
+    }
+
+    /// √G(x) and √G(x)/G′(x) from the table, or `None` if x is outside [0, [`TABLE_END`]) or
+    /// NaN.
+    #[inline]
+    pub(crate) fn lookup(self, x: f64) -> Option<(f64, f64)> {
+        if !(0.0..TABLE_END).contains(&x) {
+            return None;
+        }
+        let s = x * PER_UNIT;
+        let rounded = s + ROUNDER;
+        // Exact: `rounded − ROUNDER` is the integer nearest to s, and t = s − n ∈ [−½, ½].
+        let t = s - (rounded - ROUNDER);
+        let index = usize::try_from(rounded.to_bits() & LOW_BITS).ok()?;
+        let c = self.0.get(index)?;
+        let t2 = t * t;
+        let t4 = t2 * t2;
+        let mut value = [0.0; 2];
+        for (f, v) in value.iter_mut().enumerate() {
+            let low = c[0][f] + c[1][f] * t;
+            let mid = c[2][f] + c[3][f] * t;
+            let high = c[4][f] + c[5][f] * t;
+            *v = (low + t2 * mid) + t4 * high;
+        }
+        Some((x * value[0], value[1]))
+    }
+}
+
+/// Every handle points to the one table.
+impl PartialEq for Table {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for Table {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Table")
+    }
+}
+
+/// [`Table::lookup`] on the shared table.
+#[inline]
+pub(crate) fn lookup(x: f64) -> Option<(f64, f64)> {
+    Table::get().lookup(x)
+}
+
+/// Below this |x| the table is sampled from the long series of [`accurate`].
+const LONG_SERIES_LIMIT: f64 = 2.0;
+
+/// Terms of the long series.
+const TERMS: usize = 24;
+
+/// B₂ₙ/(2n)! for n = 1, …, [`TERMS`]: exact fractions up to n = 7, then
+/// (−1)ⁿ⁺¹·2ζ(2n)/(2π)²ⁿ with ζ(2n) summed to 20 terms (error below 1e-20).
+fn bernoulli_over_factorial() -> [f64; TERMS] {
+    let mut c = [0.0; TERMS];
+    let exact = [
+        1.0 / 12.0,
+        -1.0 / 720.0,
+        1.0 / 30_240.0,
+        -1.0 / 1_209_600.0,
+        1.0 / 47_900_160.0,
+        -691.0 / 1_307_674_368_000.0,
+        1.0 / 74_724_249_600.0,
+    ];
+    for (n, cn) in c.iter_mut().enumerate() {
+        *cn = match exact.get(n) {
+            Some(&value) => value,
+            None => {
+                let two_n = 2 * (n as i32 + 1);
+                let zeta: f64 = (1..=20).rev().map(|k| f64::from(k).powi(-two_n)).sum();
+                let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
+                sign * 2.0 * zeta / std::f64::consts::TAU.powi(two_n)
+            }
+        };
+    }
+    c
+}
+
+/// The two tabulated functions at |x| (both are even), √G(x)/|x| and √G(x)/|G′(x)|, as
+/// accurately as f64 allows: below [`LONG_SERIES_LIMIT`] from the Taylor series
+/// G(x) = Σ B₂ₙ(2n+1)/(2n·(2n)!)·x²ⁿ and G′(x) = Σ B₂ₙ(2n+1)/(2n)!·x²ⁿ⁻¹ (from
+/// φ = Σ Bₙxⁿ/n! and ln φ = −x/2 − Σ B₂ₙx²ⁿ/(2n·(2n)!)), whose terms alternate and fall by a
+/// factor (x/2π)² at least, so they sum to about one rounding; above it from the closed forms
+/// [`sqrt_big_g`] and [`sqrt_g_over_g_prime`], which no longer cancel much there (about 1e-15).
+/// The crate's short series (6 terms, to 2e-13 at x = ½) and the closed form just above ½
+/// (about 1e-14) are less accurate than this, so the table is sampled here instead.
+fn accurate(x: f64, series: &[f64; TERMS]) -> [f64; 2] {
+    let x = x.abs();
+    if x >= LONG_SERIES_LIMIT {
+        return [sqrt_big_g(x) / x, sqrt_g_over_g_prime(x)];
+    }
+    let x2 = x * x;
+    let (mut g_over_x2, mut g_prime_over_x) = (0.0, 0.0);
+    for (n, c) in series.iter().enumerate().rev() {
+        let two_n = 2.0 * (n as f64 + 1.0);
+        g_over_x2 = g_over_x2 * x2 + c * (two_n + 1.0) / two_n;
+        g_prime_over_x = g_prime_over_x * x2 + c * (two_n + 1.0);
+    }
+    let f1 = g_over_x2.sqrt();
+    [f1, f1 / g_prime_over_x]
+}
+
+/// Chebyshev interpolation of [`accurate`] on every interval, converted to powers of t.
+fn build() -> Box<[Interval; INTERVALS]> {
+    const NODES: usize = DEGREE + 1;
+    // T_k(2t) in powers of t, by T_{k+1}(u) = 2u·T_k(u) − T_{k−1}(u) with u = 2t: integer
+    // coefficients, exact in f64.
+    let mut basis = [[0.0f64; NODES]; NODES];
+    basis[0][0] = 1.0;
+    basis[1][1] = 2.0;
+    for k in 1..DEGREE {
+        for j in 0..NODES {
+            let shifted = if j == 0 { 0.0 } else { 4.0 * basis[k][j - 1] };
+            basis[k + 1][j] = shifted - basis[k - 1][j];
+        }
+    }
+    let series = bernoulli_over_factorial();
+    // Chebyshev nodes on t ∈ [−½, ½] and the angles that give T_k at them.
+    let angles: Vec<f64> = (0..NODES)
+        .map(|j| std::f64::consts::PI * (j as f64 + 0.5) / NODES as f64)
+        .collect();
+    let mut table = Box::new([[[0.0; 2]; NODES]; INTERVALS]);
+    for (i, interval) in table.iter_mut().enumerate() {
+        *interval = {
+            let centre = i as f64;
+            let samples: Vec<[f64; 2]> = angles
+                .iter()
+                .map(|angle| accurate((centre + 0.5 * angle.cos()) / PER_UNIT, &series))
+                .collect();
+            let mut interval = [[0.0; 2]; NODES];
+            for f in 0..2 {
+                for (k, polynomial) in basis.iter().enumerate() {
+                    let scale = if k == 0 { 1.0 } else { 2.0 } / NODES as f64;
+                    let chebyshev: f64 = samples
+                        .iter()
+                        .zip(&angles)
+                        .map(|(sample, angle)| sample[f] * (k as f64 * angle).cos())
+                        .sum::<f64>()
+                        * scale;
+                    for (row, coefficient) in interval.iter_mut().zip(polynomial) {
+                        row[f] += chebyshev * coefficient;
+                    }
+                }
+            }
+            interval
+        };
+    }
+    table
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The largest relative deviation of the table from `exact` on `xs`, per function.
+    fn worst(xs: impl Iterator<Item = f64>, exact: impl Fn(f64) -> [f64; 2]) -> [f64; 2] {
+        let mut worst = [0.0f64; 2];
+        for x in xs {
+            let (sqrt_g, ratio) = lookup(x).expect("inside the table");
+            let [f1, f2] = exact(x);
+            for (w, (value, exact)) in worst.iter_mut().zip([(sqrt_g, f1 * x), (ratio, f2)]) {
+                if exact != 0.0 {
+                    *w = w.max((value - exact).abs() / exact);
+                }
+            }
+        }
+        worst
+    }
+
+    /// Dense, off the nodes and across every interval boundary.
+    fn dense() -> impl Iterator<Item = f64> {
+        (0..1_600_000).map(|i| f64::from(i) * 1e-5 + 3.3e-7)
+    }
+
+    #[test]
+    fn the_table_matches_the_accurate_functions_to_a_few_roundings() {
+        let series = bernoulli_over_factorial();
+        let [g, ratio] = worst(dense(), |x| accurate(x, &series));
+        // Measured: 1.6e-15 at most (x = 9.2 and 2.03, where the closed forms are the samples).
+        assert!(g < 2e-15 && ratio < 2e-15, "{g:e} {ratio:e}");
+    }
+
+    #[test]
+    fn the_table_matches_the_crates_closed_forms_and_series_within_their_errors() {
+        let [g, ratio] = worst(dense(), |x| [sqrt_big_g(x) / x, sqrt_g_over_g_prime(x)]);
+        // The 6-term series is good to 2e-13 just below ½, the closed form to 1e-14 above.
+        assert!(g < 2e-13 && ratio < 2e-13, "{g:e} {ratio:e}");
+        let far = dense().filter(|&x| x > LONG_SERIES_LIMIT);
+        let [g, ratio] = worst(far, |x| [sqrt_big_g(x) / x, sqrt_g_over_g_prime(x)]);
+        assert!(g < 2e-15 && ratio < 2e-15, "{g:e} {ratio:e}");
+    }
+
+    #[test]
+    fn the_long_series_agrees_with_forty_digit_values() {
+        // mpmath, 40 digits: √G(x)/x and √G(x)/G′(x).
+        let series = bernoulli_over_factorial();
+        for (x, f1, f2) in [
+            (0.5, 0.352_942_444_379_566_678_3, 1.421_560_112_538_812_645),
+            (1.5, 0.348_251_383_119_010_734_7, 1.478_977_694_203_930_473),
+            (
+                1.999,
+                0.344_419_117_235_760_395_7,
+                1.527_196_188_529_135_357,
+            ),
+        ] {
+            let [a1, a2] = accurate(x, &series);
+            assert!(
+                (a1 - f1).abs() < 4e-16 * f1 && (a2 - f2).abs() < 4e-16 * f2,
+                "x = {x}"
+            );
+        }
+    }
+
+    #[test]
+    fn near_zero_the_table_keeps_full_relative_accuracy() {
+        let series = bernoulli_over_factorial();
+        let xs = (0..=300).map(|i| 10f64.powf(-f64::from(i)));
+        let [g, ratio] = worst(xs, |x| accurate(x, &series));
+        assert!(g < 1e-15 && ratio < 1e-15, "{g:e} {ratio:e}");
+        let (g0, ratio0) = lookup(0.0).expect("inside");
+        assert_eq!(g0, 0.0);
+        assert!((ratio0 - std::f64::consts::SQRT_2).abs() < 1e-15);
+    }
+
+    #[test]
+    fn outside_the_table_there_is_no_value() {
+        for x in [-1e-300, -0.1, TABLE_END, 1e6, f64::INFINITY, f64::NAN] {
+            assert_eq!(lookup(x), None, "x = {x}");
+        }
+        assert!(lookup(TABLE_END * (1.0 - f64::EPSILON)).is_some());
+    }
+
+    #[test]
+    fn the_interpolants_are_continuous_across_interval_boundaries() {
+        for i in 1..INTERVALS - 1 {
+            let boundary = (i as f64 + 0.5) / PER_UNIT;
+            let below = lookup(boundary * (1.0 - 1e-15)).expect("inside");
+            let above = lookup(boundary * (1.0 + 1e-15)).expect("inside");
+            for (b, a) in [(below.0, above.0), (below.1, above.1)] {
+                assert!((b - a).abs() <= 4e-14 * a, "x = {boundary}: {b} vs {a}");
+            }
+        }
+    }
+}
