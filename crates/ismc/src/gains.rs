@@ -170,12 +170,21 @@ impl FirstOrderIsmc {
                 IsmcError::InvalidSurfaceGain(g.surface_gain)
             });
         }
-        let numerator = g.surface_gain * lie_f_h
+        Ok(-self.numerator(lie_f_h, e1, s) / denominator)
+    }
+
+    /// The numerator of Eq. (23), c·L_f h + δ·e₁ + k·s + ξ·sw(s) + μ·s^{p/q}, summed in that
+    /// order: [`FirstOrderIsmc::control`] is −numerator/(c·L_g h). For a caller whose L_g h is
+    /// constant, which can validate c·L_g h once and multiply by its reciprocal.
+    #[inline]
+    #[must_use]
+    pub fn numerator(&self, lie_f_h: f64, e1: f64, s: f64) -> f64 {
+        let g = &self.gains;
+        g.surface_gain * lie_f_h
             + g.integral_gain * e1
             + g.reaching_gain * s
             + g.switching_gain * self.switching.apply(s)
-            + g.terminal_gain * self.power.apply(s);
-        Ok(-numerator / denominator)
+            + g.terminal_gain * self.power.apply(s)
     }
 }
 

@@ -59,6 +59,11 @@ pub(crate) const PID: &str = "pid";
 pub struct IsmcRrcf {
     law: FirstOrderIsmc,
     model: Plant,
+    /// −1/κ, so that L_f h = −x/κ is one multiplication.
+    neg_inv_kappa: f64,
+    /// −1/(c·L_g h), so that u is the numerator of Eq. (23) times this (not finite if c·L_g h
+    /// is 0: then the law's own error is returned).
+    scale: f64,
     integral: f64,
     ts: f64,
 }
@@ -71,6 +76,8 @@ impl IsmcRrcf {
         Self {
             law: FirstOrderIsmc::new(gains, switching, power),
             model,
+            neg_inv_kappa: -1.0 / model.kappa(),
+            scale: -1.0 / (gains.surface_gain * model.lie_g_h()),
             integral: 0.0,
             ts: 0.0,
         }
@@ -106,10 +113,16 @@ impl Controller for IsmcRrcf {
     fn control(&mut self, obs: &Observation) -> Result<Action, Divergence> {
         let e1 = obs.output - obs.reference;
         let s = self.law.surface(e1, self.integral);
-        let u = self
-            .law
-            .control(self.model.lie_f_h(obs.state), self.model.lie_g_h(), e1, s)
-            .map_err(Divergence::Controller)?;
+        let lie_f_h = obs.state * self.neg_inv_kappa;
+        // The law's `control` divides by c·L_g h; with L_g h constant, one multiplication by the
+        // cached reciprocal gives the same u to an ulp (the hot loop of a tuning).
+        let u = if self.scale.is_finite() {
+            self.law.numerator(lie_f_h, e1, s) * self.scale
+        } else {
+            self.law
+                .control(lie_f_h, self.model.lie_g_h(), e1, s)
+                .map_err(Divergence::Controller)?
+        };
         self.integral += e1 * self.ts;
         Ok(Action {
             u,
@@ -465,7 +478,9 @@ mod tests {
         // k = 0: e = 0.2, v_0 = 0.4, v_{-1} = 0.
         let v0 = 0.4;
         let u0 = pi.control(&obs(0.0, 0.2, 0.0)).unwrap().u;
-        assert_relative_eq!(u0, (v0 + v0 / (TS * k(v0))) / a, max_relative = 1e-14);
+        // The controller's K(v) is the plant's table, `gain_k` the 6-term series (1e-14 apart
+        // at v = 0.4).
+        assert_relative_eq!(u0, (v0 + v0 / (TS * k(v0))) / a, max_relative = 1e-13);
         // I_1 = 2e-4. k = 1: e = 0.1, v_1 = 0.2 + 5·2e-4 = 0.201.
         let v1 = 2.0 * 0.1 + 5.0 * 2e-4;
         let u1 = pi.control(&obs(TS, 0.2, 0.1)).unwrap().u;

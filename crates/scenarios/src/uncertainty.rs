@@ -88,7 +88,7 @@ impl TruePlant {
         if self.output_uncertainty == 0.0 {
             y
         } else {
-            y + self.output_uncertainty * model::big_g(x).sqrt()
+            y + self.output_uncertainty * model::sqrt_big_g(x)
         }
     }
 }

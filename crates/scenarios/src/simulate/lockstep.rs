@@ -1,12 +1,17 @@
 //! Several simulations of one closed loop advanced in lockstep: the tuner's fast path.
 //!
-//! One simulation is a latency-bound chain (every RK4 stage waits for the previous stage's
-//! `exp` and `ln`). Advancing several independent simulations period by period, each stage for
-//! all of them before the next stage, lets the CPU overlap the chains. Each lane computes
-//! exactly what [`ClosedLoop::run`] computes, in the same order, except that K(x) and N(x) come
-//! from the fused [`ipmc_plant::Plant::output_and_gain`] (equal to about 1e-15 relative), and
-//! y_k = N(x_k) shares its evaluation with the first stage's K(x_k). Finished lanes (abandoned
-//! or diverged) leave the lockstep at once, so no work is spent on them.
+//! One simulation is a dependency chain: every RK4 stage waits for the previous stage's K(x).
+//! Advancing several independent simulations period by period, each stage for all of them
+//! before the next stage, lets the CPU overlap the chains. Each lane computes exactly what
+//! [`ClosedLoop::run`] computes, in the same order, except that K(x) and N(x) come from the
+//! fused [`ipmc_plant::Plant::output_and_gain`] (its interpolation table: about 1e-15 relative,
+//! 2e-13 at most), and y_k = N(x_k) shares its evaluation with the first stage's K(x_k). The
+//! stage loops only raise a flag when a stage state leaves the domain; the lanes are searched
+//! for it only then. Finished lanes (abandoned or diverged) leave the lockstep at once, so no
+//! work is spent on them.
+//!
+//! A structure-of-arrays layout (one `Vec<f64>` per quantity, zipped iterators) was measured
+//! and dropped: 11 % more instructions than these per-lane structs (callgrind, floor loop).
 
 use super::{Accumulator, ClosedLoop, Cutoff, Divergence, Outcome, Run, Sample, diverged};
 use ipmc_plant::Plant;
@@ -22,6 +27,8 @@ struct Lane<'c, C> {
     acc: Accumulator,
     /// x_k.
     x: f64,
+    /// y_k, the measured output.
+    y: f64,
     /// u_k, held over the period.
     u: f64,
     /// K(x_k), from the output's evaluation.
@@ -76,6 +83,7 @@ impl<R: Signal, D: Signal> ClosedLoop<R, D> {
                     cutoff: cutoffs.get(slot).copied().flatten(),
                     acc: Accumulator::new(&self.onsets),
                     x: 0.0,
+                    y: 0.0,
                     u: 0.0,
                     gain: 0.0,
                     k1: 0.0,
@@ -107,16 +115,20 @@ impl<R: Signal, D: Signal> ClosedLoop<R, D> {
                 }
                 break;
             }
-            // Output, control, metrics and cutoff, lane by lane.
-            let mut i = 0;
-            while let Some(lane) = lanes.get_mut(i) {
+            // Outputs first, for all lanes (independent chains the CPU overlaps), then control,
+            // metrics and cutoff, lane by lane (each a chain that starts from y).
+            for lane in &mut lanes {
                 let f = plant.output_and_gain(lane.x);
-                let y = if delta == 0.0 {
+                lane.y = if delta == 0.0 {
                     f.output
                 } else {
                     f.output + delta * f.sqrt_g
                 };
                 lane.gain = f.gain;
+            }
+            let mut i = 0;
+            while let Some(lane) = lanes.get_mut(i) {
+                let y = lane.y;
                 let e = y - r;
                 let obs = Observation {
                     t,
@@ -172,6 +184,8 @@ impl<R: Signal, D: Signal> ClosedLoop<R, D> {
                     }
                     break 'periods;
                 }
+                let t_end = t0 + h;
+                let mut outside = false;
                 for lane in &mut lanes {
                     let gain = if j == 0 {
                         lane.gain
@@ -180,26 +194,33 @@ impl<R: Signal, D: Signal> ClosedLoop<R, D> {
                     };
                     lane.k1 = gain * (a * lane.u - lane.x) + d1;
                     lane.stage = lane.x + half * lane.k1;
+                    outside |= !in_domain(lane.stage);
                 }
-                retire_outside_domain(&mut lanes, &mut finish, plant, t0 + h);
+                retire_outside_domain(&mut lanes, &mut finish, plant, outside, t_end);
+                let mut outside = false;
                 for lane in &mut lanes {
                     let gain = plant.output_and_gain(lane.stage).gain;
                     lane.k2 = gain * (a * lane.u - lane.stage) + d2;
                     lane.stage = lane.x + half * lane.k2;
+                    outside |= !in_domain(lane.stage);
                 }
-                retire_outside_domain(&mut lanes, &mut finish, plant, t0 + h);
+                retire_outside_domain(&mut lanes, &mut finish, plant, outside, t_end);
+                let mut outside = false;
                 for lane in &mut lanes {
                     let gain = plant.output_and_gain(lane.stage).gain;
                     lane.k3 = gain * (a * lane.u - lane.stage) + d2;
                     lane.stage = lane.x + h * lane.k3;
+                    outside |= !in_domain(lane.stage);
                 }
-                retire_outside_domain(&mut lanes, &mut finish, plant, t0 + h);
+                retire_outside_domain(&mut lanes, &mut finish, plant, outside, t_end);
+                let mut outside = false;
                 for lane in &mut lanes {
                     let gain = plant.output_and_gain(lane.stage).gain;
                     let k4 = gain * (a * lane.u - lane.stage) + d4;
                     lane.stage = lane.x + sixth * (lane.k1 + 2.0 * lane.k2 + 2.0 * lane.k3 + k4);
+                    outside |= !in_domain(lane.stage);
                 }
-                retire_outside_domain(&mut lanes, &mut finish, plant, t0 + h);
+                retire_outside_domain(&mut lanes, &mut finish, plant, outside, t_end);
                 for lane in &mut lanes {
                     lane.x = lane.stage;
                 }
@@ -219,15 +240,26 @@ impl<R: Signal, D: Signal> ClosedLoop<R, D> {
     }
 }
 
-/// Ends, as diverged at `t`, every lane whose stage state left the domain x ≥ 0 or is not
-/// finite ([`Plant::check_state`], as `ClosedLoop::rk4` checks it).
+/// x ≥ 0 and finite: [`Plant::check_state`] without building its error, for the stage loops.
+#[inline]
+fn in_domain(x: f64) -> bool {
+    (0.0..=f64::MAX).contains(&x)
+}
+
+/// If `outside` (a stage loop saw a state outside the domain), ends, as diverged at `t`, every
+/// lane whose stage state left the domain x ≥ 0 or is not finite ([`Plant::check_state`], as
+/// `ClosedLoop::rk4` checks it).
 #[inline]
 fn retire_outside_domain<'c, C>(
     lanes: &mut Vec<Lane<'c, C>>,
     finish: &mut impl FnMut(Lane<'c, C>, Outcome),
     plant: &Plant,
+    outside: bool,
     t: f64,
 ) {
+    if !outside {
+        return;
+    }
     let mut i = 0;
     while let Some(lane) = lanes.get(i) {
         match plant.check_state(lane.stage) {
