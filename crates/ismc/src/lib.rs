@@ -75,6 +75,7 @@ mod controller;
 mod error;
 mod gains;
 mod plant;
+mod power;
 mod surface;
 mod switching;
 

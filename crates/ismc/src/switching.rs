@@ -3,6 +3,7 @@
 
 use crate::IsmcError;
 use crate::gains::check_gain;
+use crate::power::Power;
 
 /// The discontinuous (or smoothed) switching term of the control law.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,7 +75,7 @@ fn check_width(w: f64) -> Result<(), IsmcError> {
 pub struct OddPower {
     p: u32,
     q: u32,
-    exponent: f64,
+    power: Power,
 }
 
 impl OddPower {
@@ -82,7 +83,7 @@ impl OddPower {
     pub const PAPER: Self = Self {
         p: 5,
         q: 7,
-        exponent: 5.0 / 7.0,
+        power: Power::new(5, 7),
     };
 
     /// Validates p and q: both odd, 0 < p < q.
@@ -96,7 +97,7 @@ impl OddPower {
         Ok(Self {
             p,
             q,
-            exponent: f64::from(p) / f64::from(q),
+            power: Power::new(p, q),
         })
     }
 
@@ -112,11 +113,20 @@ impl OddPower {
         self.q
     }
 
-    /// sign(s)·|s|^{p/q}.
+    /// sign(s)·|s|^{p/q}, computed without libm's `pow` at about half its cost (a table-driven
+    /// 2^{ρ·(e + log₂ c)}·(1 + r)^ρ, see the `power` module).
+    ///
+    /// Accuracy: for every normal s the result is within 1.2e-16 (relative) of |s|^ρ, where
+    /// ρ = `p as f64 / q as f64` is the exponent `powf` would get; so it is within 1e-15 of
+    /// `s.abs().powf(ρ).copysign(s)` over all normal magnitudes 2⁻¹⁰²² … 2¹⁰²⁴ (it differs from
+    /// glibc's `powf` by at most one ulp). It is odd, apply(−s) = −apply(s) exactly, and
+    /// monotone non-decreasing in s (proven for p/q ≥ 0.07, which covers the paper's 5/7, and
+    /// tested). ±0, subnormals, ±∞ and NaN go to `powf`: apply(±0) = ±0, apply(±∞) = ±∞, and
+    /// NaN gives NaN.
     #[inline]
     #[must_use]
     pub fn apply(self, s: f64) -> f64 {
-        s.abs().powf(self.exponent).copysign(s)
+        self.power.apply(s)
     }
 }
 
