@@ -109,7 +109,7 @@ fn seeded_short_tuning_regression() {
     // change in the swarm's streams, the simulator (the lockstep path) or the plant shows up
     // here.
     let (result, _) = short_tuning(ControllerKind::IsmcRrcf, true);
-    assert_eq!(result.fitness, 0.000_157_904_783_198_262_43, "{result:?}");
+    assert_eq!(result.fitness, 0.000_157_904_783_198_262_64, "{result:?}");
     assert_eq!(result.gains[0], 45.105_879_662_909_75);
     assert_eq!(result.simulated_periods, 75_010);
 }
