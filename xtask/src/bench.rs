@@ -10,8 +10,8 @@ use std::time::Instant;
 use pso::{Batch, Evaluation, Fitness};
 
 use scenarios::{
-    Action, ClosedLoop, ControllerConfig, ControllerKind, Divergence, Observation, Scenario,
-    ScenarioError, TuneResult, TuneSettings, TuningFitness, Waveform, tune,
+    Action, AnyController, ClosedLoop, ControllerConfig, ControllerKind, Divergence, Observation,
+    Scenario, ScenarioError, TuneResult, TuneSettings, TuningFitness, Waveform, tune,
 };
 
 use crate::Error;
@@ -49,6 +49,18 @@ impl scenarios::Controller for Hold {
 
 /// Lanes of the per-period measurement: the tuner's batch size.
 const LANES: usize = 5;
+
+/// Rounds of the full tunings (1 and 2 threads, interleaved); the fastest of each is reported.
+const TUNING_ROUNDS: usize = 3;
+
+/// Generations of each scaling row (m·(G + 1) simulations).
+const SCALING_GENERATIONS: usize = 3;
+
+/// Rounds of each scaling row; the fastest is reported.
+const SCALING_ROUNDS: usize = 5;
+
+/// Rounds of the ns-per-period measurement (about 10 ms each); the fastest is reported.
+const NS_ROUNDS: usize = 25;
 
 /// One full tuning in a pool of `threads`.
 fn timed_tune(
@@ -161,14 +173,34 @@ fn counted_tune(scenario: &Scenario, settings: &TuneSettings) -> Result<(Timed, 
     Ok((Timed { result, cpu }, balance))
 }
 
+/// [`ns_per_period`] on the controller's concrete type, as the tuner runs it
+/// (`scenarios::tuning` monomorphizes its lockstep the same way).
+fn ns_per_period_of(closed_loop: &ClosedLoop<Waveform, Waveform>, c: &AnyController) -> f64 {
+    match c {
+        AnyController::IsmcRrcf(c) => ns_per_period(closed_loop, c),
+        AnyController::PiRrcf(c) => ns_per_period(closed_loop, c),
+        AnyController::Pid(c) => ns_per_period(closed_loop, c),
+        _ => ns_per_period(closed_loop, c),
+    }
+}
+
 /// ns per control period of one lockstep of `LANES` simulations of `controller` on this
 /// thread.
 fn ns_per_period<C: scenarios::Controller + Clone>(
     closed_loop: &ClosedLoop<Waveform, Waveform>,
     controller: &C,
 ) -> f64 {
-    let periods = (closed_loop.periods() * LANES) as f64;
-    let mut lanes = vec![controller.clone(); LANES];
+    ns_per_period_lanes(closed_loop, controller, LANES)
+}
+
+/// ns per control period of one lockstep of `lanes` simulations of `controller`.
+fn ns_per_period_lanes<C: scenarios::Controller + Clone>(
+    closed_loop: &ClosedLoop<Waveform, Waveform>,
+    controller: &C,
+    lanes: usize,
+) -> f64 {
+    let periods = (closed_loop.periods() * lanes) as f64;
+    let mut lanes = vec![controller.clone(); lanes];
     let start = Instant::now();
     let runs = closed_loop.evaluate_lockstep(&mut lanes, &[]);
     std::hint::black_box(runs);
@@ -190,10 +222,11 @@ fn scaling_row(
     settings: &TuneSettings,
     threads: usize,
 ) -> Result<Row, Error> {
-    // Best of three: the rows are short, and one hiccup of another process would bend the line.
+    // Best of `SCALING_ROUNDS`: the rows are short, and one hiccup of another process would
+    // bend the line.
     let mut wall = f64::INFINITY;
     let mut result = timed_tune(scenario, ControllerKind::IsmcRrcf, settings, threads)?;
-    for _ in 0..2 {
+    for _ in 1..SCALING_ROUNDS {
         wall = wall.min(result.wall_seconds);
         result = timed_tune(scenario, ControllerKind::IsmcRrcf, settings, threads)?;
     }
@@ -274,10 +307,35 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
     let load_before = load_average();
     let paper = TuneSettings::default();
 
-    progress("full tuning, ISMC-RRCF 20 x 200, 1 thread ...");
-    let (one_timed, balance) = counted_tune(&scenario, &paper)?;
-    progress(&format!("full tuning, {threads} threads ..."));
-    let two_timed = timed(&scenario, ControllerKind::IsmcRrcf, &paper, threads)?;
+    // Interleaved rounds, the fastest of each kept: another process on the machine slows
+    // whichever run it meets, and the two kinds of run meet it alike.
+    let mut one_timed: Option<(Timed, Balance)> = None;
+    let mut two_timed: Option<Timed> = None;
+    for round in 1..=TUNING_ROUNDS {
+        progress(&format!(
+            "full tuning, ISMC-RRCF 20 x 200, 1 thread (round {round} of {TUNING_ROUNDS}) ..."
+        ));
+        let one = counted_tune(&scenario, &paper)?;
+        if one_timed
+            .as_ref()
+            .is_none_or(|(best, _)| one.0.result.wall_seconds < best.result.wall_seconds)
+        {
+            one_timed = Some(one);
+        }
+        progress(&format!(
+            "full tuning, {threads} threads (round {round} of {TUNING_ROUNDS}) ..."
+        ));
+        let two = timed(&scenario, ControllerKind::IsmcRrcf, &paper, threads)?;
+        if two_timed
+            .as_ref()
+            .is_none_or(|best| two.result.wall_seconds < best.result.wall_seconds)
+        {
+            two_timed = Some(two);
+        }
+    }
+    let ((one_timed, balance), two_timed) = one_timed
+        .zip(two_timed)
+        .ok_or_else(|| Error::run("bench", "no tuning round ran"))?;
     let (one, two) = (&one_timed.result, &two_timed.result);
     progress(&format!(
         "full tuning without early abandon, {threads} threads ..."
@@ -316,18 +374,46 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
                 .map_err(|e| Error::run(config.kind.name(), e))?,
         );
     }
-    // Interleaved, best of five: the floor and each controller see the same disturbances
-    // from other processes.
+    // Interleaved, best of `NS_ROUNDS`: the floor and each controller see the same
+    // disturbances from other processes.
     let mut floor = f64::INFINITY;
     let mut best = vec![f64::INFINITY; controllers.len()];
-    for _ in 0..5 {
+    for _ in 0..NS_ROUNDS {
         floor = floor.min(ns_per_period(&closed_loop, &Hold(0.1)));
         for (b, controller) in best.iter_mut().zip(&controllers) {
-            *b = b.min(ns_per_period(&closed_loop, controller));
+            *b = b.min(ns_per_period_of(&closed_loop, controller));
         }
     }
     let per_controller: Vec<(&'static str, f64)> =
         configs.iter().map(|c| c.kind.name()).zip(best).collect();
+
+    progress("floor by lanes in lockstep ...");
+    let mut lane_floor = Vec::new();
+    for lanes in [1, 2, 5, 10] {
+        let mut ns = f64::INFINITY;
+        for _ in 0..NS_ROUNDS.div_ceil(5) {
+            ns = ns.min(ns_per_period_lanes(&closed_loop, &Hold(0.1), lanes));
+        }
+        lane_floor.push((lanes, ns));
+    }
+
+    progress(&format!(
+        "batch sizes, 20 particles x 20 generations, {threads} threads ..."
+    ));
+    let mut batch_rows = Vec::new();
+    for batch_size in [1, 2, 4, 5, 10, 20] {
+        let settings = TuneSettings {
+            generations: 20,
+            batch_size,
+            ..paper
+        };
+        let mut wall = f64::INFINITY;
+        for _ in 0..2 {
+            let r = timed_tune(&scenario, ControllerKind::IsmcRrcf, &settings, threads)?;
+            wall = wall.min(r.wall_seconds);
+        }
+        batch_rows.push((batch_size, wall));
+    }
 
     progress("scaling with swarm size and horizon ...");
     let mut swarm_rows = Vec::new();
@@ -336,12 +422,12 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
     for particles in [20, 200, 2000] {
         let settings = TuneSettings {
             particles,
-            generations: 1,
+            generations: SCALING_GENERATIONS,
             early_abandon: false,
             ..paper
         };
         swarm_rows.push(scaling_row(
-            format!("{particles} particles × 1 generation, 5 s"),
+            format!("{particles} particles × {SCALING_GENERATIONS} generations, 5 s"),
             &short,
             &settings,
             1,
@@ -352,12 +438,12 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         let mut sc = scenario.clone();
         sc.simulation.horizon = horizon;
         let settings = TuneSettings {
-            generations: 1,
+            generations: SCALING_GENERATIONS,
             early_abandon: false,
             ..paper
         };
         horizon_rows.push(scaling_row(
-            format!("20 particles × 1 generation, {horizon} s"),
+            format!("20 particles × {SCALING_GENERATIONS} generations, {horizon} s"),
             &sc,
             &settings,
             1,
@@ -423,6 +509,22 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         "tuned gains {:?}, ISE {:.6e} (paper's gains: 3.6761e-4)",
         one.gains, one.fitness
     ));
+    lines.push(format!(
+        "floor by lanes in lockstep (ns/period): {}",
+        lane_floor
+            .iter()
+            .map(|(lanes, ns)| format!("{lanes} lanes {ns:.1}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    lines.push(format!(
+        "batch size, 20 particles × 20 generations on {threads} threads (s): {}",
+        batch_rows
+            .iter()
+            .map(|(batch, wall)| format!("{batch}: {wall:.2}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
     for row in swarm_rows.iter().chain(&horizon_rows) {
         lines.push(format!(
             "  scaling {:32} {:6} sims {:11} periods {:7.2} s {:6.1} ns/period",
@@ -448,6 +550,8 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             per_controller: &per_controller,
             swarm_rows: &swarm_rows,
             horizon_rows: &horizon_rows,
+            lane_floor: &lane_floor,
+            batch_rows: &batch_rows,
         });
         crate::output::write_bytes(&path, text.as_bytes())?;
         Some(path)
@@ -470,6 +574,10 @@ struct Document<'a> {
     per_controller: &'a [(&'static str, f64)],
     swarm_rows: &'a [Row],
     horizon_rows: &'a [Row],
+    /// (lanes, floor ns/period).
+    lane_floor: &'a [(usize, f64)],
+    /// (batch size, best wall seconds of the short tuning).
+    batch_rows: &'a [(usize, f64)],
 }
 
 fn document(d: &Document<'_>) -> String {
@@ -490,11 +598,12 @@ fn document(d: &Document<'_>) -> String {
          Regenerated by `cargo xtask bench` (release build); every number below comes from that \
          run. Do not edit by hand.\n\n\
          Machine: {} logical cores; 1-minute load average {} before the run and {} after it \
-         (other processes on the machine inflate wall times; the ns/period figures take the best \
-         of five interleaved runs). The CPU time next to each full tuning says how many cores the \
-         run actually got: when the {threads}-thread run keeps well under {threads} cores busy, \
-         other processes held them, and its wall time and speed-up say more about the machine \
-         than about the code.\n",
+         (other processes on the machine inflate wall times, so every figure is the fastest of \
+         interleaved rounds: {TUNING_ROUNDS} of each full tuning, {NS_ROUNDS} of each ns/period \
+         figure). The CPU time next to each full tuning says how many cores the run actually \
+         got: when the {threads}-thread run keeps well under {threads} cores busy, other \
+         processes held them, and its wall time and speed-up say more about the machine than \
+         about the code.\n",
         d.cores,
         d.load_before.as_deref().unwrap_or("unknown"),
         d.load_after.as_deref().unwrap_or("unknown"),
@@ -537,7 +646,8 @@ fn document(d: &Document<'_>) -> String {
     let _ = writeln!(
         s,
         "## Controller overhead over the floor\n\n\
-         One thread, five simulations of the paper's 50-s run in lockstep (the tuner's batch), best of five. The \
+         One thread, five simulations of the paper's 50-s run in lockstep (the tuner's batch), \
+         each controller as its concrete type (as the tuner runs it), best of {NS_ROUNDS}. The \
          floor holds u constant: y = N(x) and the four RK4 stages only.\n\n\
          | Controller | ns/period | floor | ratio | target ≤ 1.5 |\n|---|---|---|---|---|"
     );
@@ -553,10 +663,11 @@ fn document(d: &Document<'_>) -> String {
     let _ = writeln!(
         s,
         "\n## Scaling\n\n\
-         ISMC-RRCF tunings of one generation (generation 0 and one update: 2·m simulations) without early abandon on one thread (best of three), so the \
+         ISMC-RRCF tunings of {SCALING_GENERATIONS} generations (generation 0 and {SCALING_GENERATIONS} updates: {}·m simulations) without early abandon on one thread (best of {SCALING_ROUNDS}), so the \
          work is exactly evaluations × periods. Cost is linear when ns/period (wall / periods) \
          stays constant down each table.\n\n\
-         | Swarm | Simulations | Periods | Wall [s] | ns/period |\n|---|---|---|---|---|"
+         | Swarm | Simulations | Periods | Wall [s] | ns/period |\n|---|---|---|---|---|",
+        SCALING_GENERATIONS + 1
     );
     let table = |s: &mut String, rows: &[Row]| {
         for r in rows {
@@ -575,6 +686,28 @@ fn document(d: &Document<'_>) -> String {
     table(&mut s, d.horizon_rows);
     let _ = writeln!(
         s,
+        "\n## Lanes and batches\n\n\
+         The floor loop by the number of simulations in one lockstep (one thread, best of {}): \
+         more lanes overlap more dependency chains, until the core's throughput is the limit.\n\n\
+         | Lanes | ns/period |\n|---|---|",
+        NS_ROUNDS.div_ceil(5)
+    );
+    for (lanes, ns) in d.lane_floor {
+        let _ = writeln!(s, "| {lanes} | {ns:.1} |");
+    }
+    let _ = writeln!(
+        s,
+        "\nThe batch size of the tuning (`TuneSettings::batch_size`, the lanes of each \
+         lockstep), on a tenth of the paper's run (20 particles × 20 generations, early abandon \
+         on) and {threads} threads, best of two. Small batches overlap little; large ones leave \
+         fewer batches to spread over the threads. The result does not depend on it.\n\n\
+         | Batch size | Wall [s] |\n|---|---|"
+    );
+    for (batch, wall) in d.batch_rows {
+        let _ = writeln!(s, "| {batch} | {wall:.2} |");
+    }
+    let _ = writeln!(
+        s,
         "\n## The tuned gains\n\n\
          ISMC-RRCF, seed 1, 20 × 200, ISE: {:?}, ISE = {:.6e}; the paper's gains give \
          3.6761e-4 (SPEC §4 self-check). {} of {} evaluations were abandoned early, {} \
@@ -588,42 +721,50 @@ fn document(d: &Document<'_>) -> String {
 /// How the loop is made fast, and what the profile showed; fixed text under the measured
 /// figures.
 const NOTES: &str = "## How the loop is made fast\n\n\
-- **Lockstep.** `TuningFitness::cost_batch` runs each PSO batch (5 particles; four batches split evenly over two threads) through \
-`ClosedLoop::evaluate_lockstep`: the simulations advance period by period and stage by stage \
-together, so the CPU overlaps their independent `exp`/`ln` dependency chains. Finished lanes \
-(abandoned or diverged) leave the loop at once. The path is monomorphized on the controller \
-type. `tests/lockstep.rs` holds it to the plain `ClosedLoop::run` sample by sample (1e-9) for \
-every controller.\n\
-- **Fused K(x), N(x).** `Plant::output_and_gain` evaluates √G and √G/G′ from one `exp`, one \
-`ln`, one `sqrt` and two divisions (the separate functions use `exp`, `exp_m1`, `ln`, `ln_1p` \
-and five divisions), and y = N(x_k) shares its evaluation with the first RK4 stage. Tested \
-against the separate functions to 1e-12 relative over 0, 1e-300, 1e-8, 0.5±, 700, 1e300.\n\
+Each step below was measured before it stayed (instruction counts from \
+`valgrind --tool=callgrind` of five lanes of the paper run, which do not depend on what else \
+the machine is doing, and best-of-N wall times). The figures before this work (102 ns per \
+period, 11.2 s for the full tuning on two threads) are this file at commit eb78e43.\n\n\
+- **Lockstep.** `TuningFitness::cost_batch` runs each PSO batch (5 particles; four batches \
+split over two threads) through `ClosedLoop::evaluate_lockstep`: the simulations advance period \
+by period and stage by stage together, so the CPU overlaps their independent dependency chains \
+(the lanes table above). Finished lanes (abandoned or \
+diverged) leave the loop at once. The path is monomorphized on the controller type. \
+`tests/lockstep.rs` holds it to the plain `ClosedLoop::run` sample by sample (1e-9) for every \
+controller.\n\
+- **K(x) and N(x) from a table.** `Plant::output_and_gain` reads √G/x and √G/G′ from 257 \
+degree-5 interpolants on [0, 16) (Estrin's scheme; `ipmc-plant/src/model/table.rs`, accuracy \
+in `docs/MODEL.md`): 3.8 ns per evaluation in throughput (`cargo bench -p scenarios --bench \
+simulation -- --quick output_and_gain`) against 17–24 ns for the fused `exp`/`ln` closed form \
+it replaced (this file at commit eb78e43), with no libm call left in the plant's stages. y = N(x_k) \
+shares its evaluation with the first RK4 stage.\n\
+- **s^{5/7} without libm `pow`.** `ismc::OddPower::apply` is table-driven (`ismc/src/power.rs`: \
+an exact split of the exponent part, a 256-entry log table, a 512-entry double-double exp2 \
+table, short polynomials), within 1 ulp of `powf`: 5.7 ns against 11.1 ns per call over five \
+independent lanes (`cargo bench -p ismc --bench odd_power -- --quick`).\n\
+- **No per-stage domain search.** The stage loops only raise a flag when a state leaves \
+x ≥ 0; the lanes are searched only then (a fifth fewer instructions in the floor loop).\n\
+- **Outputs before controls.** y_k of every lane first, then the controllers, so the control \
+chains, which start from y, overlap better.\n\
+- **Reciprocals cached.** ISMC-RRCF multiplies by −1/κ and −1/(c·L_g h) instead of dividing \
+(the same u to an ulp).\n\
 - **Exact early abandon.** Each particle's personal best is its cutoff; the tuned gains are \
 bit-identical with and without.\n\
-- **Tried and dropped.** Inlined polynomial `exp`/`ln` (to allow overlapping without calls): \
-41 ns per fused evaluation over four lanes against libm's FMA-dispatched 24 ns, since the \
-baseline x86-64 target has no FMA and the polynomial `ln` needs a division.\n\n\
+- **Tried and dropped.** A structure-of-arrays lockstep (one vector per quantity, zipped \
+iterators): more instructions than the per-lane structs (callgrind). Inlined polynomial \
+`exp`/`ln` for the closed form: slower than libm (this file at commit eb78e43); the table \
+removed both instead. Forcing `numerator` of the ISMC law inline: no change. Other batch \
+sizes: the batch table above. A refilling lockstep (each lane with its own period index and \
+the reference and disturbance precomputed for the run, so a finished lane takes the next \
+particle at once and both threads share one queue per generation): the per-lane bookkeeping \
+cost more per period than the better balance saved, in alternating runs against this code.\n\n\
 ## What the profile shows\n\n\
-`perf record` of a one-thread tuning (the lockstep loop inlined): libm `pow` (the terminal \
-term μ·s^{5/7} of Eq. 22) about 14–17 %, libm `log` and `exp` about 15 %, the rest the loop \
-body, where the samples sit after the `sqrtsd` and `divsd` of the fused K(x) (latency-bound \
-chains). Each period needs four K(x) evaluations (one `exp`, one `ln`, one `sqrt`, two \
-divisions each): about 17–24 ns each in throughput over the lanes, so the floor above is \
-almost all libm and the divider, and the ISMC-RRCF law adds one `pow` and four divisions.\n\n\
-## What would close the gaps\n\n\
-- **Controller ratio (ISMC-RRCF, PI-RRCF just over 1.5).** ISMC-RRCF: libm `pow` for \
-s^{5/7} is the one big cost; `exp(5/7·ln|s|)` measured 17 against 25 ns per evaluation over \
-five lanes (3e-15 relative of `powf`), which would bring the ratio to about 1.4, but it is a \
-change to `ismc::OddPower::apply`, shared with the plain path and pinned by that crate's \
-tests. PI-RRCF: its realization needs K(v) at the controller's own signal v, a fifth fused \
-evaluation per period, which no algebra removes.\n\
-- **Per-period cost (≤ 80 ns) and the 5-s tuning.** The floor is four fused K(x) \
-evaluations per period; the whole tuning at about 100 ns per period is 176 million periods \
-× 100 ns / 2 cores ≈ 9 s. Reaching 5 s needs about 55 ns per period with the controller: \
-SIMD `exp`/`ln` across the lanes of a lockstep (4-wide with FMA), which needs a `target-cpu` \
-build or runtime dispatch (`unsafe` is forbidden in this workspace), or a stronger exact \
-early abandon (today most of the ISE is the unavoidable error at each reference step, so the \
-partial cost passes a personal best late: 88 % of the evaluations are abandoned but only \
-12 % of the periods are saved).\n Closing the gap to 80 ns needs vectorized `exp`/`ln` \
-across lanes (AVX2/AVX-512 with FMA, i.e. a `target-cpu` build, which would change results \
-bit for bit between machines) or fewer transcendental calls per stage.\n";
+`perf record` of a one-thread tuning (`scenarios tune --threads 1`): 70 % in the inlined \
+lockstep loop (the four table evaluations per period and the RK4 stages; the hottest \
+instructions are the domain-flag compares that wait on each stage's result, i.e. the stage \
+chains' latency), 25 % in the ISMC law with its odd power (`FirstOrderIsmc::numerator`), 4 % \
+evaluating the reference and disturbance waveforms (once per period for all lanes). No libm \
+function is left in the profile. The two-thread wall time depends on how evenly the four \
+batches of a generation split (the balance bound above) and on other processes: a process that \
+holds one core for part of the run stalls every generation's second half, which is why the \
+full tunings are run in interleaved rounds and the fastest is kept.\n";
