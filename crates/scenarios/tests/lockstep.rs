@@ -147,3 +147,79 @@ fn lockstep_ends_lanes_as_the_plain_loop_does() {
     assert!(matches!(runs[0].outcome, Outcome::Diverged { .. }));
     assert!(matches!(runs[2].outcome, Outcome::Abandoned { .. }));
 }
+
+/// SPEC §4 written out from scratch with the unoptimized forms: the closed-form K(x) and N(x)
+/// (`Plant::rhs`, `Plant::output`), libm's `powf` for s^{5/7}, and Eq. (23) with its divisions
+/// as printed. Returns (y_k, u_k) for every period.
+fn spec_reference(horizon: f64) -> Vec<(f64, f64)> {
+    let plant = ipmc_plant::Plant::default();
+    let (kappa, a) = (plant.kappa(), plant.a());
+    let [k, xi, mu, c, delta] = [42.02, 90.68, 0.89, 0.34, 0.0013];
+    let ts = 1e-3;
+    let reference = |t: f64| match t {
+        t if t < 10.0 => 0.2,
+        t if t < 20.0 => 0.5,
+        t if t < 30.0 => 0.3,
+        t if t < 40.0 => 0.6,
+        _ => 0.4,
+    };
+    let (mut x, mut integral) = (0.0f64, 0.0f64);
+    let mut out = Vec::new();
+    for step in 0..(horizon / ts).round() as usize {
+        let t = step as f64 * ts;
+        let y = plant.output(x);
+        let e1 = y - reference(t);
+        let s = c * e1 + delta * integral;
+        let sat = (s / 0.05).clamp(-1.0, 1.0);
+        let power = s.abs().powf(5.0 / 7.0).copysign(s);
+        let u = -(c * (-x / kappa) + delta * e1 + k * s + xi * sat + mu * power) / (c * a / kappa);
+        integral += e1 * ts;
+        out.push((y, u));
+        let f = |x: f64| plant.rhs(x, u, 0.0);
+        let k1 = f(x);
+        let k2 = f(x + 0.5 * ts * k1);
+        let k3 = f(x + 0.5 * ts * k2);
+        let k4 = f(x + ts * k3);
+        x += ts / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    out
+}
+
+#[test]
+fn the_optimized_paths_keep_the_spec_trajectory_to_1e_9() {
+    // The interpolation table for K and N, the table-driven s^{5/7} and the cached reciprocals
+    // of the ISMC law (issue 6) must not move SPEC §4's trajectory by more than 1e-9 relative,
+    // on the plain path and on the tuner's lockstep.
+    let mut scenario = Scenario::paper();
+    scenario.simulation.horizon = 12.0;
+    let reference = spec_reference(scenario.simulation.horizon);
+    let closed_loop = scenario.closed_loop().unwrap();
+    let model = scenario.model().unwrap();
+    let mut plain = Vec::new();
+    closed_loop.run(
+        &mut ControllerConfig::paper().build(model).unwrap(),
+        None,
+        &mut plain,
+    );
+    let mut lockstep = Vec::new();
+    let mut controllers = vec![ControllerConfig::paper().build(model).unwrap()];
+    closed_loop.run_lockstep(&mut controllers, &[], |_, s| lockstep.push(*s));
+    let peak_u = reference.iter().map(|(_, u)| u.abs()).fold(0.0, f64::max);
+    for samples in [&plain, &lockstep] {
+        assert_eq!(samples.len(), reference.len());
+        for (sample, &(y, u)) in samples.iter().zip(&reference) {
+            assert!(
+                close(sample.output, y),
+                "y at {}: {} vs {y}",
+                sample.t,
+                sample.output
+            );
+            assert!(
+                (sample.input - u).abs() <= 1e-9 * peak_u,
+                "u at {}: {} vs {u}",
+                sample.t,
+                sample.input
+            );
+        }
+    }
+}
