@@ -10,6 +10,9 @@
 //! - [`Plant`] validates the parameters and caches the derived constants a, b, S and κ.
 //!   It evaluates K(x), N(x), the affine form f(x), g(x), h(x) of Eq. (1) and the closed-form
 //!   Lie derivatives L_f h = −x/κ and L_g h = a/κ used by the `ismc` crate.
+//!   [`Plant::output_and_gain`] gives N(x) and K(x) together for a simulator's hot loop, from
+//!   an interpolation table on 0 ≤ x < [`model::TABLE_END`] (2e-13 of the closed forms at most,
+//!   about 1e-15 typically; no `exp` or `ln`).
 //! - [`model`] holds the dimensionless functions φ, G and G′.
 //! - The RRCF operators (sibling crate `operator`): [`Numerator`] N (Eq. 17),
 //!   [`Denominator`] D (Eq. 18), [`NumeratorUncertainty`] ΔN (Eq. 19), [`OutputController`]

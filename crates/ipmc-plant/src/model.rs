@@ -4,7 +4,9 @@
 //! At x = 0 every printed formula is 0/0; near 0 the differences `φ − ln φ − 1` and
 //! `1 − φ` cancel catastrophically. Below [`SERIES_LIMIT`] the functions are therefore
 //! evaluated from their Taylor series (radius 2π), above it from closed forms that use
-//! `e^{−x}` only, so nothing overflows for large x either.
+//! `e^{−x}` only, so nothing overflows for large x either. These are the reference forms; the
+//! simulator's fused [`sqrt_g_and_ratio`] reads an interpolation table of them instead
+//! (`model/table.rs`, [`TABLE_END`]).
 
 mod table;
 

@@ -253,8 +253,10 @@ impl Plant {
 
     /// N(x), K(x) and √G(x) from one fused evaluation ([`model::sqrt_g_and_ratio`]): the
     /// simulator's hot loop needs y = N(x_k) and K(x_k) of the first RK4 stage at the same x.
-    /// Agrees with [`Plant::output`] and [`Plant::gain_k`] to about 1e-15 relative (a test
-    /// holds it to 1e-12), bit for bit below [`model::SERIES_LIMIT`].
+    /// On 0 ≤ x < [`model::TABLE_END`] it reads the interpolation table (no `exp`, `ln` or
+    /// division), elsewhere the closed forms. Agrees with [`Plant::output`] and
+    /// [`Plant::gain_k`] to about 1e-15 relative, 2e-13 at most just below
+    /// [`model::SERIES_LIMIT`], where the table is the more exact of the two (tests hold it).
     #[inline]
     #[must_use]
     pub fn output_and_gain(&self, x: f64) -> OutputAndGain {

@@ -15,6 +15,8 @@
 //!   non-Hurwitz coefficients and reports the offending root.
 //! - [`ReachingLaw`] is k·s + ξ·sw(s) + μ·s^{p/q} with a [`Switching`] function (sign, sat(Δ) of
 //!   Eq. 10, tanh) and an [`OddPower`] p/q; [`reaching_time_bound`] is Eq. (9).
+//!   [`OddPower::apply`] is table-driven, within 1 ulp of libm's `powf` at about half its cost
+//!   (the terminal term is evaluated once per control period in a tuning).
 //! - [`Ismc<N>`](Ismc) is the controller of Eq. (7); [`Ismc::step`] owns the error integral
 //!   (rectangle rule, as SPEC §4) and returns a [`ControlOutput`] (u and s). [`Reference`] carries
 //!   y_d and the derivatives Eq. (7) needs.
