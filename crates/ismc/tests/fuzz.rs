@@ -13,9 +13,15 @@ use proptest::test_runner::RngSeed;
 pub const CASES: u32 = 512;
 
 fn config() -> ProptestConfig {
+    seeded(CASES, 0x1550_0007)
+}
+
+/// `cases` cases from the fixed seed `seed`, no persistence file: the same cases on every run
+/// (this binary's proptest modules share it).
+pub fn seeded(cases: u32, seed: u64) -> ProptestConfig {
     ProptestConfig {
-        cases: CASES,
-        rng_seed: RngSeed::Fixed(0x1550_0007),
+        cases,
+        rng_seed: RngSeed::Fixed(seed),
         failure_persistence: None,
         ..ProptestConfig::default()
     }

@@ -4,15 +4,9 @@
 
 use ismc::OddPower;
 use proptest::prelude::*;
-use proptest::test_runner::RngSeed;
 
 fn config() -> ProptestConfig {
-    ProptestConfig {
-        cases: 4096,
-        rng_seed: RngSeed::Fixed(57),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    }
+    crate::fuzz::seeded(4096, 57)
 }
 
 /// The paper's 5/7 and other odd pairs, from p/q ≈ 0.01 to p/q ≈ 0.98.
