@@ -265,6 +265,58 @@ impl Plant {
         }
     }
 
+    #[allow(
+        clippy::needless_range_loop,
+        reason = "lane loops index several arrays at once; the indexed form is what vectorizes"
+    )]
+    /// [`Plant::output_and_gain`] of `B` states at once: `[output, gain, sqrt_g]`, each
+    /// lane bit-identical to the one-state call. The table's arithmetic runs on all lanes
+    /// together (a vector kernel compiled for the CPU vectorizes it); lanes outside the table
+    /// take the closed forms one by one.
+    #[inline(always)]
+    #[must_use]
+    pub fn output_and_gain_lanes<const B: usize>(&self, x: &[f64; B]) -> [[f64; B]; 3] {
+        let (mut sqrt_g, mut ratio, inside) = self.table.lookup_lanes(x);
+        if inside.contains(&false) {
+            for i in 0..B {
+                if !inside[i] {
+                    (sqrt_g[i], ratio[i]) = model::closed_forms(x[i]);
+                }
+            }
+        }
+        let mut out = [[0.0; B], [0.0; B], sqrt_g];
+        for i in 0..B {
+            out[0][i] = self.n_coeff * sqrt_g[i];
+            out[1][i] = self.k_coeff * ratio[i];
+        }
+        out
+    }
+
+    #[allow(
+        clippy::needless_range_loop,
+        reason = "lane loops index several arrays at once; the indexed form is what vectorizes"
+    )]
+    /// K(x) of `B` states at once, each lane bit-identical to
+    /// [`Plant::output_and_gain`]`(x).gain` (the RK4 stages need only K: half the table's
+    /// work of [`Plant::output_and_gain_lanes`]).
+    #[inline(always)]
+    #[must_use]
+    pub fn gain_lanes<const B: usize>(&self, x: &[f64; B]) -> [f64; B] {
+        let (mut ratio, inside) = self.table.ratio_lanes(x);
+        if inside.contains(&false) {
+            for i in 0..B {
+                if !inside[i] {
+                    ratio[i] = model::closed_forms(x[i]).1;
+                }
+            }
+        }
+        let mut gain = [0.0; B];
+        for i in 0..B {
+            gain[i] = self.k_coeff * ratio[i];
+        }
+        gain
+    }
+
     /// dN/dx, the output's sensitivity to the state. `K(x)·N′(x) = 1/κ` for every x.
     #[must_use]
     pub fn output_derivative(&self, x: f64) -> f64 {
@@ -339,6 +391,22 @@ mod tests {
             assert_relative_eq!(f.output, p.output(x), max_relative = 1e-12);
             assert_relative_eq!(f.gain, p.gain_k(x), max_relative = 1e-12);
             assert_relative_eq!(f.sqrt_g, model::sqrt_big_g(x), max_relative = 1e-12);
+        }
+    }
+
+    #[test]
+    fn lanes_match_one_state_calls_bit_for_bit() {
+        let p = Plant::default();
+        let x = [0.0, 1e-8, 0.5, 3.7, 15.9, 16.0, 40.0, 700.0];
+        let [output, gain, sqrt_g] = p.output_and_gain_lanes(&x);
+        for (i, &x) in x.iter().enumerate() {
+            let f = p.output_and_gain(x);
+            assert_eq!(p.gain_lanes(&[x])[0].to_bits(), f.gain.to_bits(), "x = {x}");
+            assert_eq!(
+                [output[i], gain[i], sqrt_g[i]].map(f64::to_bits),
+                [f.output, f.gain, f.sqrt_g].map(f64::to_bits),
+                "x = {x}"
+            );
         }
     }
 

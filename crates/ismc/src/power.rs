@@ -116,6 +116,59 @@ impl Power {
         (hi + (lo + hi * product)) * scale
     }
 
+    #[allow(
+        clippy::needless_range_loop,
+        reason = "lane loops index several arrays at once; the indexed form is what vectorizes"
+    )]
+    /// [`Power::apply`] on `B` lanes, each bit-identical to the one-lane call: the same
+    /// integer and float steps on every lane, so a vector build can run them side by side;
+    /// only the two table reads are per lane. Zero, subnormal, infinite and NaN lanes run
+    /// the scalar fallback afterwards.
+    #[inline(always)]
+    pub(crate) fn apply_lanes<const B: usize>(self, s: [f64; B]) -> [f64; B] {
+        let mut special = [false; B];
+        let mut bits = [0u64; B];
+        for i in 0..B {
+            let b = s[i].to_bits();
+            special[i] = ((b & !SIGN_BIT) >> 52).wrapping_sub(1) >= 0x7fe;
+            // A special lane computes 1.0's power (discarded), so every step stays in range.
+            bits[i] = if special[i] { 1.0f64.to_bits() } else { b };
+        }
+        let mut y = [0i64; B];
+        let mut r = [0.0; B];
+        for i in 0..B {
+            let biased = (bits[i] & !SIGN_BIT) >> 52;
+            let e = biased as i64 - 1023;
+            let mantissa = bits[i] & MANTISSA;
+            let log = &LOG[(mantissa >> 44) as usize & 255];
+            r[i] = (f64::from_bits(mantissa | ONE) - log.c) * log.inv_c;
+            y[i] = (e << 31) + log.log2_c;
+        }
+        let [b1, b2, b3, b4, b5] = self.binomial;
+        let mut out = [0.0; B];
+        for i in 0..B {
+            let r = r[i];
+            let binomial = r * (b1 + r * (b2 + r * (b3 + r * (b4 + r * b5))));
+            let x = self.ratio_hi * y[i] + (1 << 42);
+            let k = x >> 43;
+            let rest = f64::from_bits((x & ((1 << 43) - 1)) as u64 + (ONE_AND_A_HALF - (1 << 42)));
+            let f = (rest - 1.5) + y[i] as f64 * self.ratio_lo;
+            let expm1 = f * (EXP_C1 + f * (EXP_C2 + f * (EXP_C3 + f * EXP_C4)));
+            let product = (expm1 + binomial) + expm1 * binomial;
+            let [hi, lo] = EXP2[(k & 511) as usize];
+            let scale = f64::from_bits(((((k >> 9) + 1023) as u64) << 52) | (bits[i] & SIGN_BIT));
+            out[i] = (hi + (lo + hi * product)) * scale;
+        }
+        if special.contains(&true) {
+            for i in 0..B {
+                if special[i] {
+                    out[i] = self.fallback(s[i]);
+                }
+            }
+        }
+        out
+    }
+
     #[cold]
     #[inline(never)]
     fn fallback(self, s: f64) -> f64 {
@@ -1127,6 +1180,42 @@ mod tests {
     }
 
     /// Exact values, so that any change to the method is noticed.
+    #[test]
+    fn lanes_are_bit_identical_to_one_lane() {
+        let power = Power::new(5, 7);
+        let mut bits = stream(7);
+        for _ in 0..2000 {
+            let s: [f64; 4] = core::array::from_fn(|_| normal(&mut bits));
+            let lanes = power.apply_lanes(s);
+            for i in 0..4 {
+                assert_eq!(
+                    lanes[i].to_bits(),
+                    power.apply(s[i]).to_bits(),
+                    "s = {:e}",
+                    s[i]
+                );
+            }
+        }
+        let special = [
+            0.0,
+            -0.0,
+            5e-324,
+            -1e-310,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            1.0,
+        ];
+        let lanes = Power::new(1, 3).apply_lanes(special);
+        for (l, s) in lanes.iter().zip(special) {
+            let one = Power::new(1, 3).apply(s);
+            assert!(
+                l.to_bits() == one.to_bits() || (l.is_nan() && one.is_nan()),
+                "s = {s:e}"
+            );
+        }
+    }
+
     #[test]
     fn regression_values() {
         let paper = Power::new(5, 7);

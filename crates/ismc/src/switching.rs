@@ -123,6 +123,20 @@ impl Switching {
             Self::Tanh { width } => math::tanh(s / width.0),
         }
     }
+
+    /// [`Switching::apply`] on `B` lanes, each bit-identical to the one-lane call (sign and
+    /// saturation lane-wise, so a vector build runs them side by side; tanh lane by lane).
+    #[inline(always)]
+    #[must_use]
+    pub fn apply_lanes<const B: usize>(self, s: [f64; B]) -> [f64; B] {
+        match self {
+            Self::Sign => s.map(|s| Self::Sign.apply(s)),
+            Self::Saturation { boundary_layer } => {
+                s.map(|s| (s / boundary_layer.0).clamp(-1.0, 1.0))
+            }
+            Self::Tanh { width } => s.map(|s| math::tanh(s / width.0)),
+        }
+    }
 }
 
 /// The real odd power s^{p/q} = sign(s)·|s|^{p/q} of Eqs. (7) and (23), p and q odd, 0 < p < q.
@@ -182,6 +196,15 @@ impl OddPower {
     #[must_use]
     pub fn apply(self, s: f64) -> f64 {
         self.power.apply(s)
+    }
+
+    /// [`OddPower::apply`] on `B` lanes, each bit-identical to the one-lane call: the table
+    /// method's steps run on every lane together (a vector build vectorizes them), the table
+    /// reads lane by lane.
+    #[inline(always)]
+    #[must_use]
+    pub fn apply_lanes<const B: usize>(self, s: [f64; B]) -> [f64; B] {
+        self.power.apply_lanes(s)
     }
 }
 

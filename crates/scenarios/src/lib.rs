@@ -122,8 +122,8 @@ pub use crate::robust::{
 pub use crate::scenario::{ControllerConfig, Evaluator, RealizationKind, Scenario, SwitchingKind};
 pub use crate::signal::{Pulse, Signal, Sinusoid, Waveform};
 pub use crate::simulate::{
-    ClosedLoop, Criterion, Cutoff, DisturbancePeak, Divergence, Metrics, ONSET_WINDOW, Outcome,
-    Recorder, Run, Sample, SimulationConfig, convergence_time,
+    ClosedLoop, Criterion, Cutoff, DisturbancePeak, Divergence, InstructionSet, Metrics,
+    ONSET_WINDOW, Outcome, Recorder, Run, Sample, SimdPath, SimulationConfig, convergence_time,
 };
 pub use crate::stages::{Actuator, Sensor};
 pub use crate::study::{StudyCase, StudyResult, robustness_study};

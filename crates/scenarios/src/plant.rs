@@ -8,9 +8,10 @@
 
 /// [`PlantModel::controllers`], [`PlantModel::controller`] and [`PlantModel::lockstep`] of a
 /// plant, in an `impl PlantModel`: they forward to the plant's controller enum
-/// (`plant_controllers!`).
+/// (`plant_controllers!`). `vector: path` names the plant's vector kernel, which the lockstep
+/// tries first (it returns `None` for a batch without a vector form).
 macro_rules! controller_enum_forwarding {
-    () => {
+    ($(vector: $vector:path)?) => {
         fn controllers() -> &'static [crate::ControllerKind] {
             Self::Controller::KINDS
         }
@@ -29,6 +30,11 @@ macro_rules! controller_enum_forwarding {
             controllers: &mut [Self::Controller],
             cutoffs: &[Option<crate::Cutoff>],
         ) -> Vec<crate::Run> {
+            $(
+                if let Some(runs) = $vector(closed_loop, controllers, cutoffs) {
+                    return runs;
+                }
+            )?
             Self::Controller::lockstep(closed_loop, controllers, cutoffs)
         }
     };

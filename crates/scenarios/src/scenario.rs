@@ -516,6 +516,14 @@ impl<M: PlantModel> Evaluator<M> {
         Ok(self.closed_loop.run(&mut controller, None, recorder))
     }
 
+    /// The evaluator with its loop's batches run by `path` ([`crate::ClosedLoop::with_simd`]):
+    /// the same bits, another speed.
+    #[must_use]
+    pub fn with_simd(mut self, path: crate::SimdPath) -> Self {
+        self.closed_loop = self.closed_loop.with_simd(path);
+        self
+    }
+
     /// The runs of `controllers` in lockstep, monomorphized on their concrete type when they
     /// share one kind ([`PlantModel::lockstep`]); each is bit-identical to
     /// [`Evaluator::evaluate`] of its gains.

@@ -8,6 +8,13 @@ use serde::{Deserialize, Serialize};
 use crate::{Actuator, ContinuousPlant, Controller, ScenarioError, Sensor, Signal, TruePlant};
 
 mod lockstep;
+mod vector;
+
+pub(crate) use vector::{
+    BlockObservation, Blocks, LaneState, VectorLaw, blocks, copy, integration_allowed,
+    lockstep as vector_lockstep,
+};
+pub use vector::{InstructionSet, SimdPath};
 
 /// The simulation's time grid.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -344,6 +351,8 @@ pub struct ClosedLoop<R, D, P = TruePlant> {
     sensor: Sensor,
     /// n_k of the sensor, one per period (empty without noise).
     noise: Vec<f64>,
+    /// Which kernel runs lockstep batches that have a vector form.
+    simd: SimdPath,
 }
 
 impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
@@ -369,7 +378,22 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
             actuator: Actuator::IDEAL,
             sensor: Sensor::IDEAL,
             noise: Vec::new(),
+            simd: SimdPath::Auto,
         })
+    }
+
+    /// The loop with batches run by `path` ([`SimdPath::Auto`] by default). Every path gives
+    /// the same bits; this chooses only the speed (and lets a test force the portable build).
+    #[must_use]
+    pub fn with_simd(mut self, path: SimdPath) -> Self {
+        self.simd = path;
+        self
+    }
+
+    /// Which kernel runs its lockstep batches.
+    #[must_use]
+    pub fn simd(&self) -> SimdPath {
+        self.simd
     }
 
     /// The loop with this actuator.

@@ -22,6 +22,7 @@ mod robustness;
 mod tuning;
 mod uncertainty;
 mod validation;
+mod vector;
 
 use ismc::{IsmcGains, OddPower, Switching};
 use scenarios::{IsmcRrcf, Run, Sample, Scenario};

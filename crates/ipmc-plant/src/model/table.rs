@@ -84,6 +84,94 @@ impl Table {
     }
 }
 
+/// Where `B` lanes fall in the table: whether inside, x (0 outside), t and the interval.
+struct LanePoints<const B: usize> {
+    inside: [bool; B],
+    x: [f64; B],
+    t: [f64; B],
+    index: [usize; B],
+}
+
+#[allow(
+    clippy::needless_range_loop,
+    reason = "lane loops index several arrays at once; the indexed form is what vectorizes"
+)]
+impl Table {
+    /// [`Table::lookup`] of `B` lanes at once, for the simulator's vector kernel: per lane
+    /// √G(x) and √G(x)/G′(x), bit-identical to `lookup`, and whether x was inside the table
+    /// (a lane outside gets the values of x = 0; the caller uses the closed forms there).
+    ///
+    /// Each step is the scalar step on every lane (no fused multiply-add, the same order), so
+    /// the compiler can vectorize the arithmetic; the coefficients are gathered.
+    #[inline(always)]
+    pub(crate) fn lookup_lanes<const B: usize>(
+        self,
+        x: &[f64; B],
+    ) -> ([f64; B], [f64; B], [bool; B]) {
+        let points = Self::points(x);
+        let g_over_x = self.interpolant(&points, 0);
+        let ratio = self.interpolant(&points, 1);
+        let mut sqrt_g = [0.0; B];
+        for i in 0..B {
+            sqrt_g[i] = points.x[i] * g_over_x[i];
+        }
+        (sqrt_g, ratio, points.inside)
+    }
+
+    /// The second half of [`Table::lookup_lanes`] only: √G(x)/G′(x) per lane (half the
+    /// coefficients gathered), and whether x was inside the table.
+    #[inline(always)]
+    pub(crate) fn ratio_lanes<const B: usize>(self, x: &[f64; B]) -> ([f64; B], [bool; B]) {
+        let points = Self::points(x);
+        (self.interpolant(&points, 1), points.inside)
+    }
+
+    /// The lanes' intervals and local variables, as [`Table::lookup`] computes them.
+    #[inline(always)]
+    fn points<const B: usize>(x: &[f64; B]) -> LanePoints<B> {
+        let mut p = LanePoints {
+            inside: [false; B],
+            x: [0.0; B],
+            t: [0.0; B],
+            index: [0; B],
+        };
+        for i in 0..B {
+            p.inside[i] = (0.0..TABLE_END).contains(&x[i]);
+            p.x[i] = if p.inside[i] { x[i] } else { 0.0 };
+            let s = p.x[i] * PER_UNIT;
+            let rounded = s + ROUNDER;
+            p.t[i] = s - (rounded - ROUNDER);
+            // At most 256 for x in [0, 16): the `min` only tells the compiler so.
+            p.index[i] = ((rounded.to_bits() & LOW_BITS) as usize).min(INTERVALS - 1);
+        }
+        p
+    }
+
+    /// Interpolant `f` (0: √G/x, 1: √G/G′) at the lanes, by Estrin's scheme as in
+    /// [`Table::lookup`]; one gather per coefficient.
+    #[inline(always)]
+    fn interpolant<const B: usize>(self, p: &LanePoints<B>, f: usize) -> [f64; B] {
+        let f = f.min(1);
+        let mut c = [[0.0; B]; DEGREE + 1];
+        for (k, ck) in c.iter_mut().enumerate() {
+            for i in 0..B {
+                ck[i] = self.0[p.index[i]][k][f];
+            }
+        }
+        let mut v = [0.0; B];
+        for i in 0..B {
+            let t = p.t[i];
+            let t2 = t * t;
+            let t4 = t2 * t2;
+            let low = c[0][i] + c[1][i] * t;
+            let mid = c[2][i] + c[3][i] * t;
+            let high = c[4][i] + c[5][i] * t;
+            v[i] = (low + t2 * mid) + t4 * high;
+        }
+        v
+    }
+}
+
 /// Every handle points to the one table.
 impl PartialEq for Table {
     fn eq(&self, _: &Self) -> bool {
@@ -280,6 +368,44 @@ mod tests {
         let (g0, ratio0) = lookup(0.0).expect("inside");
         assert_eq!(g0, 0.0);
         assert!((ratio0 - std::f64::consts::SQRT_2).abs() < 1e-15);
+    }
+
+    #[test]
+    fn lanes_are_bit_identical_to_single_lookups() {
+        let table = Table::get();
+        let xs = [
+            0.0,
+            1e-300,
+            0.03125,
+            0.5,
+            2.0 - 1e-16,
+            9.2,
+            15.999,
+            16.0,
+            -0.1,
+            f64::NAN,
+        ];
+        for chunk in xs.chunks(4) {
+            let mut x = [0.0; 4];
+            x[..chunk.len()].copy_from_slice(chunk);
+            let (g, ratio, inside) = table.lookup_lanes(&x);
+            for i in 0..4 {
+                match table.lookup(x[i]) {
+                    Some((g1, r1)) => {
+                        assert!(inside[i], "x = {}", x[i]);
+                        assert_eq!(
+                            (g[i].to_bits(), ratio[i].to_bits()),
+                            (g1.to_bits(), r1.to_bits())
+                        );
+                    }
+                    None => assert!(!inside[i], "x = {}", x[i]),
+                }
+            }
+        }
+        for x in dense().step_by(997) {
+            let (g, ratio, _) = table.lookup_lanes(&[x]);
+            assert_eq!(Some((g[0], ratio[0])), table.lookup(x), "x = {x}");
+        }
     }
 
     #[test]

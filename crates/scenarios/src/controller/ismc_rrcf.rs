@@ -4,6 +4,7 @@ use ipmc_plant::{Parameters, Plant};
 use ismc::{AdaptiveBoundaryLayer, FirstOrderIsmc, InputLimits, IsmcGains, OddPower, Switching};
 
 use super::{Action, Controller, Drives, Observation, Registered};
+use crate::simulate::{BlockObservation, Blocks, LaneState, VectorLaw, blocks, copy};
 use crate::{ControllerConfig, Divergence, GainBound, ScenarioError, SwitchingKind};
 
 /// ISMC-RRCF: the first-order integral sliding mode law of Eqs. (22)–(23) on the RRCF-
@@ -135,6 +136,112 @@ impl Controller for IsmcRrcf {
             u,
             surface: Some(s),
         })
+    }
+}
+
+/// ISMC-RRCF on blocks of lanes: [`IsmcRrcf::control`]'s steps lane by lane, in its order
+/// (the surface δ·I + c·e₁, the numerator of Eq. 23 summed left to right as
+/// [`FirstOrderIsmc::numerator`], times the cached −1/(c·L_g h)). Lanes need a fixed boundary
+/// layer, a finite −1/(c·L_g h), and options, switching function and power shared by all.
+impl VectorLaw for IsmcRrcf {
+    type Lanes<const B: usize> = IsmcRrcfLanes<B>;
+
+    fn lanes<const B: usize>(controllers: &[Self]) -> Option<IsmcRrcfLanes<B>> {
+        let first = controllers.first()?;
+        let shared = |c: &Self| {
+            c.adaptive.is_none()
+                && c.scale.is_finite()
+                && c.ts == first.ts
+                && c.anti_windup == first.anti_windup
+                && c.law.switching() == first.law.switching()
+                && c.law.power() == first.law.power()
+        };
+        if !controllers.iter().all(shared) {
+            return None;
+        }
+        let of = |f: fn(&Self) -> f64| blocks(controllers.iter().map(f));
+        Some(IsmcRrcfLanes {
+            k: of(|c| c.law.gains().reaching_gain),
+            xi: of(|c| c.law.gains().switching_gain),
+            mu: of(|c| c.law.gains().terminal_gain),
+            c: of(|c| c.law.gains().surface_gain),
+            delta: of(|c| c.law.gains().integral_gain),
+            neg_inv_kappa: of(|c| c.neg_inv_kappa),
+            lie_g_h: of(|c| c.lie_g_h),
+            scale: of(|c| c.scale),
+            integral: of(|c| c.integral),
+            switching: first.law.switching(),
+            power: first.law.power(),
+            ts: first.ts,
+            anti_windup: first.anti_windup,
+        })
+    }
+}
+
+/// The lanes of [`IsmcRrcf`]s.
+pub(crate) struct IsmcRrcfLanes<const B: usize> {
+    k: Blocks<B>,
+    xi: Blocks<B>,
+    mu: Blocks<B>,
+    c: Blocks<B>,
+    delta: Blocks<B>,
+    neg_inv_kappa: Blocks<B>,
+    lie_g_h: Blocks<B>,
+    scale: Blocks<B>,
+    integral: Blocks<B>,
+    switching: Switching,
+    power: OddPower,
+    ts: f64,
+    anti_windup: bool,
+}
+
+impl<const B: usize> LaneState<B> for IsmcRrcfLanes<B> {
+    #[inline(always)]
+    fn control(&mut self, b: usize, obs: &BlockObservation<B>) -> [f64; B] {
+        let (k, xi, mu, c, delta) = (self.k[b], self.xi[b], self.mu[b], self.c[b], self.delta[b]);
+        let integral = self.integral[b];
+        let e1: [f64; B] = core::array::from_fn(|i| obs.output[i] - obs.reference);
+        let s: [f64; B] = core::array::from_fn(|i| delta[i] * integral[i] + c[i] * e1[i]);
+        let sw = self.switching.apply_lanes(s);
+        let power = self.power.apply_lanes(s);
+        let (neg_inv_kappa, scale) = (self.neg_inv_kappa[b], self.scale[b]);
+        let u: [f64; B] = core::array::from_fn(|i| {
+            let head = c[i] * (obs.state[i] * neg_inv_kappa[i]);
+            (head + delta[i] * e1[i] + k[i] * s[i] + xi[i] * sw[i] + mu[i] * power[i]) * scale[i]
+        });
+        let allowed = if self.anti_windup {
+            let lie_g_h = self.lie_g_h[b];
+            let push: [f64; B] =
+                core::array::from_fn(|i| if lie_g_h[i] < 0.0 { e1[i] } else { -e1[i] });
+            crate::simulate::integration_allowed(obs, &u, &push)
+        } else {
+            [true; B]
+        };
+        let ts = self.ts;
+        self.integral[b] = core::array::from_fn(|i| {
+            if allowed[i] {
+                integral[i] + e1[i] * ts
+            } else {
+                integral[i]
+            }
+        });
+        u
+    }
+
+    fn copy_lane(&mut self, from: usize, to: usize) {
+        for v in [
+            &mut self.k,
+            &mut self.xi,
+            &mut self.mu,
+            &mut self.c,
+            &mut self.delta,
+            &mut self.neg_inv_kappa,
+            &mut self.lie_g_h,
+            &mut self.scale,
+            &mut self.integral,
+        ] {
+            copy(v, from, to);
+        }
     }
 }
 

@@ -41,9 +41,10 @@ pub use self::pid::{Pid, PidGains};
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    AnyController, ClosedLoop, ContinuousPlant, ControllerConfig, Cutoff, Divergence, GainBound,
-    PlantModel, Run, ScenarioError, Signal, StateOf,
+    AnyController, ClosedLoop, ControllerConfig, Cutoff, Divergence, GainBound, PlantModel, Run,
+    ScenarioError, Signal, StateOf, TruePlant,
 };
+use ipmc_plant::Parameters;
 
 /// What a controller sees at the start of control period k.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -307,13 +308,14 @@ registry! {
     Ismc(StateIsmc) = "ismc",
 }
 
-/// The IPMC's controllers in lockstep ([`AnyController`]'s fast path).
-pub(crate) fn lockstep<R: Signal, D: Signal, P: ContinuousPlant<State = f64>>(
-    closed_loop: &ClosedLoop<R, D, P>,
+/// The IPMC's controllers in lockstep: the vector kernel where the batch has a vector form,
+/// else [`AnyController`]'s monomorphized lockstep ([`PlantModel::lockstep`]).
+pub(crate) fn lockstep<R: Signal, D: Signal>(
+    closed_loop: &ClosedLoop<R, D, TruePlant>,
     controllers: &mut [AnyController],
     cutoffs: &[Option<Cutoff>],
 ) -> Vec<Run> {
-    AnyController::lockstep(closed_loop, controllers, cutoffs)
+    <Parameters as PlantModel>::lockstep(closed_loop, controllers, cutoffs)
 }
 
 /// Conditional integration for an integrator that moves the command u in the direction of

@@ -4,6 +4,10 @@ use super::{
     Action, Controller, Drives, Observation, Registered, check_gain, check_time_constant,
     integration_allowed, wrong_count,
 };
+use crate::simulate::{
+    BlockObservation, Blocks, LaneState, VectorLaw, blocks, copy,
+    integration_allowed as lanes_allowed,
+};
 use crate::{ControllerConfig, Divergence, GainBound, PlantModel, ScenarioError};
 
 const PID: &str = crate::ControllerKind::Pid.name();
@@ -130,6 +134,85 @@ impl<X> Controller<X> for Pid {
             self.integral += e * self.ts;
         }
         Ok(Action { u, surface: None })
+    }
+}
+
+/// PID on blocks of lanes: [`Pid::control`]'s steps lane by lane, in its order.
+impl VectorLaw for Pid {
+    type Lanes<const B: usize> = PidLanes<B>;
+
+    fn lanes<const B: usize>(controllers: &[Self]) -> Option<PidLanes<B>> {
+        let first = controllers.first()?;
+        if controllers
+            .iter()
+            .any(|c| c.ts != first.ts || c.anti_windup != first.anti_windup)
+        {
+            return None;
+        }
+        let of = |f: fn(&Self) -> f64| blocks(controllers.iter().map(f));
+        Some(PidLanes {
+            kp: of(|c| c.gains.proportional_gain),
+            ki: of(|c| c.gains.integral_gain),
+            kd: of(|c| c.gains.derivative_gain),
+            tau: of(|c| c.derivative_filter),
+            integral: of(|c| c.integral),
+            filter: of(|c| c.filter),
+            ts: first.ts,
+            anti_windup: first.anti_windup,
+        })
+    }
+}
+
+/// The lanes of [`Pid`]s.
+pub(crate) struct PidLanes<const B: usize> {
+    kp: Blocks<B>,
+    ki: Blocks<B>,
+    kd: Blocks<B>,
+    tau: Blocks<B>,
+    integral: Blocks<B>,
+    filter: Blocks<B>,
+    ts: f64,
+    anti_windup: bool,
+}
+
+impl<const B: usize> LaneState<B> for PidLanes<B> {
+    #[inline(always)]
+    fn control(&mut self, b: usize, obs: &BlockObservation<B>) -> [f64; B] {
+        let (kp, ki, kd, tau) = (self.kp[b], self.ki[b], self.kd[b], self.tau[b]);
+        let (integral, filter) = (self.integral[b], self.filter[b]);
+        let ts = self.ts;
+        let e: [f64; B] = core::array::from_fn(|i| obs.reference - obs.output[i]);
+        let u: [f64; B] = core::array::from_fn(|i| {
+            let e_dot = (e[i] - filter[i]) / tau[i];
+            kp[i] * e[i] + ki[i] * integral[i] + kd[i] * e_dot
+        });
+        self.filter[b] = core::array::from_fn(|i| filter[i] + ts * (e[i] - filter[i]) / tau[i]);
+        let allowed = if self.anti_windup {
+            lanes_allowed(obs, &u, &e)
+        } else {
+            [true; B]
+        };
+        self.integral[b] = core::array::from_fn(|i| {
+            if allowed[i] {
+                integral[i] + e[i] * ts
+            } else {
+                integral[i]
+            }
+        });
+        u
+    }
+
+    fn copy_lane(&mut self, from: usize, to: usize) {
+        for v in [
+            &mut self.kp,
+            &mut self.ki,
+            &mut self.kd,
+            &mut self.tau,
+            &mut self.integral,
+            &mut self.filter,
+        ] {
+            copy(v, from, to);
+        }
     }
 }
 

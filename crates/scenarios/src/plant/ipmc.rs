@@ -49,7 +49,7 @@ impl PlantModel for Parameters {
     type Plant = TruePlant;
     type Controller = AnyController;
 
-    controller_enum_forwarding!();
+    controller_enum_forwarding!(vector: crate::simulate::vector_lockstep);
 
     fn parameter_mut(&mut self, name: &str) -> Option<&mut f64> {
         self.field_mut(name).ok()

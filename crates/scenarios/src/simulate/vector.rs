@@ -1,0 +1,842 @@
+//! The closed loop's vector kernel: a batch of IPMC simulations in lanes of `B` f64, so the
+//! CPU's vector units (AVX2: 4 lanes, AVX-512: 8) run the lanes' arithmetic side by side.
+//!
+//! [`lockstep`](super::lockstep) overlaps the lanes' dependency chains, but its arithmetic is
+//! scalar. Here every quantity of the loop is stored by blocks of `B` lanes
+//! (`Vec<[f64; B]>`), and every step — the plant's table evaluation
+//! ([`ipmc_plant::Plant::output_and_gain_lanes`]), the four RK4 stages, the sensor and the
+//! actuator, the controller's law with its s^{p/q} ([`ismc::OddPower::apply_lanes`]) and the
+//! metrics — is written as the same scalar operation on each lane of a block, in the same
+//! order as the scalar kernel, without fused multiply-adds. The kernel is compiled once per
+//! instruction set and chosen at run time with `pulp` (`pulp::Arch`: x86-64-v4, x86-64-v3, or
+//! the portable baseline build), so the compiler vectorizes the blocks for the CPU at hand.
+//! IEEE arithmetic lane by lane gives the same bits whatever the vector width: a run's
+//! trajectory depends only on its configuration, never on the instruction set, the lane
+//! count or the thread count (`tests/vector.rs` holds every path to the scalar kernel bit
+//! for bit).
+//!
+//! A lane that finishes (abandoned, diverged) leaves at once: the last live lane moves into its
+//! place and the freed slot becomes a copy of lane 0, so the live lanes stay packed at the
+//! front and a block of only copies is no longer computed. Finishing costs a mask test per
+//! block and period, nothing per lane.
+//!
+//! Which batches run here: the IPMC's [`TruePlant`] with an ISMC-RRCF (fixed boundary layer)
+//! or PID controller on every lane, all lanes sharing the controller's options. Anything else
+//! (another plant, a controller without a vector law, the adaptive boundary layer, a recorded
+//! trajectory) runs on the scalar lockstep, which gives the same bits.
+
+#![allow(
+    clippy::needless_range_loop,
+    reason = "lane loops index several arrays at once; the indexed form is what vectorizes"
+)]
+
+use super::{Accumulator, ClosedLoop, Cutoff, Divergence, ONSET_WINDOW, Outcome, Run, diverged};
+use crate::{AnyController, IsmcRrcf, Pid, Signal, TruePlant};
+
+/// Which kernel runs a batch of simulations in lockstep.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum SimdPath {
+    /// The vector kernel built for this CPU's best instruction set ([`InstructionSet::detect`])
+    /// where the batch has a vector form, else the scalar lockstep.
+    #[default]
+    Auto,
+    /// The vector kernel's portable build (the baseline instruction set, as on a CPU without
+    /// AVX2), for testing: bit-identical to [`SimdPath::Auto`].
+    Portable,
+    /// The scalar lockstep for every batch: bit-identical to the others.
+    Scalar,
+}
+
+/// The instruction set a vector kernel runs with, and its lanes per block.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum InstructionSet {
+    /// x86-64-v4 (AVX-512): blocks of 8 lanes.
+    Avx512,
+    /// x86-64-v3 (AVX2, FMA — the kernel uses no FMA): blocks of 4 lanes.
+    Avx2,
+    /// The portable build for the target's baseline: blocks of 4 lanes.
+    Portable,
+}
+
+impl InstructionSet {
+    /// The best instruction set of this CPU that the kernel is built for.
+    #[must_use]
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            match pulp::Arch::new() {
+                pulp::Arch::V4(_) => return Self::Avx512,
+                pulp::Arch::V3(_) => return Self::Avx2,
+                _ => {}
+            }
+        }
+        Self::Portable
+    }
+
+    /// The instruction set [`SimdPath`] `path` runs with, `None` for [`SimdPath::Scalar`].
+    #[must_use]
+    pub fn of(path: SimdPath) -> Option<Self> {
+        match path {
+            SimdPath::Auto => Some(Self::detect()),
+            SimdPath::Portable => Some(Self::Portable),
+            SimdPath::Scalar => None,
+        }
+    }
+
+    /// Its name, as the benches print it.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Avx512 => "AVX-512 (x86-64-v4)",
+            Self::Avx2 => "AVX2 (x86-64-v3)",
+            Self::Portable => "portable (baseline)",
+        }
+    }
+
+    /// Lanes per block.
+    #[must_use]
+    pub fn lanes(self) -> usize {
+        match self {
+            Self::Avx512 => 8,
+            Self::Avx2 | Self::Portable => 4,
+        }
+    }
+}
+
+/// The IPMC batch on the vector kernel, or `None` if it has no vector form (then the caller
+/// runs the scalar lockstep): every controller an ISMC-RRCF with a vector law, or every one a
+/// PID, and at most one cutoff criterion. The controllers are reset, not advanced: the runs
+/// are the result.
+pub(crate) fn lockstep<R: Signal, D: Signal>(
+    closed_loop: &ClosedLoop<R, D, TruePlant>,
+    controllers: &mut [AnyController],
+    cutoffs: &[Option<Cutoff>],
+) -> Option<Vec<Run>> {
+    let isa = InstructionSet::of(closed_loop.simd)?;
+    match Batch::of(controllers)? {
+        Batch::IsmcRrcf(mut c) => dispatch(isa, closed_loop, &mut c, cutoffs),
+        Batch::Pid(mut c) => dispatch(isa, closed_loop, &mut c, cutoffs),
+    }
+}
+
+/// A batch of one controller type with a vector law.
+enum Batch {
+    IsmcRrcf(Vec<IsmcRrcf>),
+    Pid(Vec<Pid>),
+}
+
+impl Batch {
+    fn of(controllers: &[AnyController]) -> Option<Self> {
+        match controllers.first()? {
+            AnyController::IsmcRrcf(_) => controllers
+                .iter()
+                .map(|c| match c {
+                    AnyController::IsmcRrcf(c) => Some(*c),
+                    _ => None,
+                })
+                .collect::<Option<_>>()
+                .map(Self::IsmcRrcf),
+            AnyController::Pid(_) => controllers
+                .iter()
+                .map(|c| match c {
+                    AnyController::Pid(c) => Some(*c),
+                    _ => None,
+                })
+                .collect::<Option<_>>()
+                .map(Self::Pid),
+            _ => None,
+        }
+    }
+
+    /// Whether the batch's lanes build (shared options, fixed boundary layer, …).
+    fn has_lanes(&self) -> bool {
+        match self {
+            Self::IsmcRrcf(c) => IsmcRrcf::lanes::<4>(c).is_some(),
+            Self::Pid(c) => Pid::lanes::<4>(c).is_some(),
+        }
+    }
+}
+
+impl<R: Signal, D: Signal> ClosedLoop<R, D, TruePlant> {
+    /// The instruction set a lockstep batch of `controllers` with `cutoffs` runs with on this
+    /// loop ([`ClosedLoop::with_simd`]), or `None` if it runs on the scalar lockstep (a
+    /// controller without a vector law, mixed kinds or options, cutoffs on different
+    /// criteria, or [`SimdPath::Scalar`]).
+    #[must_use]
+    pub fn vector_path(
+        &self,
+        controllers: &[AnyController],
+        cutoffs: &[Option<Cutoff>],
+    ) -> Option<InstructionSet> {
+        let isa = InstructionSet::of(self.simd)?;
+        shared_criterion(cutoffs)?;
+        Batch::of(controllers)?.has_lanes().then_some(isa)
+    }
+}
+
+/// Runs `controllers` on the kernel for `isa` (`None` if their law has no vector form).
+pub(crate) fn dispatch<R: Signal, D: Signal, L: VectorLaw>(
+    isa: InstructionSet,
+    closed_loop: &ClosedLoop<R, D, TruePlant>,
+    controllers: &mut [L],
+    cutoffs: &[Option<Cutoff>],
+) -> Option<Vec<Run>> {
+    let criterion = shared_criterion(cutoffs)?;
+    let stages = !(closed_loop.actuator.is_ideal() && closed_loop.sensor.is_ideal());
+    let ts = closed_loop.config.ts;
+    for controller in controllers.iter_mut() {
+        controller.reset(ts);
+    }
+    let n = controllers.len();
+    macro_rules! kernel {
+        ($b:literal) => {
+            Kernel::<$b, R, D, L> {
+                closed_loop,
+                lanes: L::lanes::<$b>(controllers)?,
+                n,
+                cutoffs,
+                criterion,
+                stages,
+            }
+        };
+    }
+    Some(match isa {
+        #[cfg(target_arch = "x86_64")]
+        InstructionSet::Avx512 => match pulp::Arch::new() {
+            pulp::Arch::V4(simd) => pulp::Simd::vectorize(simd, kernel!(8)),
+            _ => kernel!(4).run(),
+        },
+        #[cfg(target_arch = "x86_64")]
+        InstructionSet::Avx2 => match pulp::Arch::new() {
+            pulp::Arch::V3(simd) => pulp::Simd::vectorize(simd, kernel!(4)),
+            pulp::Arch::V4(simd) => pulp::Simd::vectorize(simd, kernel!(4)),
+            _ => kernel!(4).run(),
+        },
+        _ => kernel!(4).run(),
+    })
+}
+
+/// One batch for the kernel with blocks of `B` lanes, run under the instruction set that
+/// `pulp` enables around [`pulp::WithSimd::with_simd`] (everything below it is inlined, so
+/// it is compiled for that instruction set).
+struct Kernel<'a, const B: usize, R, D, L: VectorLaw> {
+    closed_loop: &'a ClosedLoop<R, D, TruePlant>,
+    lanes: L::Lanes<B>,
+    n: usize,
+    cutoffs: &'a [Option<Cutoff>],
+    criterion: crate::Criterion,
+    stages: bool,
+}
+
+impl<const B: usize, R: Signal, D: Signal, L: VectorLaw> Kernel<'_, B, R, D, L> {
+    #[inline(always)]
+    fn run(self) -> Vec<Run> {
+        let Self {
+            closed_loop,
+            lanes,
+            n,
+            cutoffs,
+            criterion,
+            stages,
+        } = self;
+        if stages {
+            kernel::<B, true, R, D, L>(closed_loop, lanes, n, cutoffs, criterion)
+        } else {
+            kernel::<B, false, R, D, L>(closed_loop, lanes, n, cutoffs, criterion)
+        }
+    }
+}
+
+impl<const B: usize, R: Signal, D: Signal, L: VectorLaw> pulp::WithSimd for Kernel<'_, B, R, D, L> {
+    type Output = Vec<Run>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Vec<Run> {
+        self.run()
+    }
+}
+
+/// The one criterion of the batch's cutoffs (ISE if there are none); `None` if they differ.
+fn shared_criterion(cutoffs: &[Option<Cutoff>]) -> Option<crate::Criterion> {
+    let mut criteria = cutoffs.iter().flatten().map(Cutoff::criterion);
+    let first = criteria.next().unwrap_or(crate::Criterion::Ise);
+    criteria.all(|c| c == first).then_some(first)
+}
+
+/// One block's view of a control period: what each lane's controller observes.
+pub(crate) struct BlockObservation<const B: usize> {
+    /// r(t_k), the same for every lane.
+    pub(crate) reference: f64,
+    /// y_m,k per lane.
+    pub(crate) output: [f64; B],
+    /// x_k per lane.
+    pub(crate) state: [f64; B],
+    /// The actuator's limits per lane.
+    pub(crate) lower: [f64; B],
+    pub(crate) upper: [f64; B],
+}
+
+/// A controller whose law runs on blocks of lanes, each lane bit-identical to
+/// [`crate::Controller::control`] of its controller.
+pub(crate) trait VectorLaw: crate::Controller<f64> + Copy {
+    /// The parameters and state of every lane, by blocks.
+    type Lanes<const B: usize>: LaneState<B>;
+
+    /// The lanes of `controllers` (reset), padded with copies of the first to whole blocks;
+    /// `None` if one of them has no vector form or they do not share their options.
+    fn lanes<const B: usize>(controllers: &[Self]) -> Option<Self::Lanes<B>>;
+}
+
+/// The per-lane state of a [`VectorLaw`].
+pub(crate) trait LaneState<const B: usize> {
+    /// u_k of every lane of block `block`, advancing the lanes' state.
+    fn control(&mut self, block: usize, obs: &BlockObservation<B>) -> [f64; B];
+
+    /// Lane `from`'s parameters and state copied to lane `to`.
+    fn copy_lane(&mut self, from: usize, to: usize);
+}
+
+/// Per-lane values by blocks of `B`.
+pub(crate) type Blocks<const B: usize> = Vec<[f64; B]>;
+
+/// `values` of every lane padded to whole blocks with copies of the first.
+pub(crate) fn blocks<const B: usize>(values: impl ExactSizeIterator<Item = f64>) -> Blocks<B> {
+    let n = values.len();
+    let mut out = vec![[0.0; B]; n.div_ceil(B).max(1)];
+    let mut first = 0.0;
+    for (j, v) in values.enumerate() {
+        if j == 0 {
+            first = v;
+        }
+        out[j / B][j % B] = v;
+    }
+    for j in n..out.len() * B {
+        out[j / B][j % B] = first;
+    }
+    out
+}
+
+/// Copies lane `from` of `v` to lane `to`.
+#[inline]
+pub(crate) fn copy<const B: usize>(v: &mut [[f64; B]], from: usize, to: usize) {
+    v[to / B][to % B] = v[from / B][from % B];
+}
+
+/// Whether integration may go on for each lane: conditional integration
+/// ([`ismc::InputLimits::allows_integration`]) with the push of the update, always where the
+/// limits are not a valid range.
+#[inline(always)]
+pub(crate) fn integration_allowed<const B: usize>(
+    obs: &BlockObservation<B>,
+    u: &[f64; B],
+    push: &[f64; B],
+) -> [bool; B] {
+    core::array::from_fn(|i| {
+        let (lower, upper) = (obs.lower[i], obs.upper[i]);
+        // `InputLimits::new` accepts exactly lower < upper (neither NaN).
+        let valid = lower < upper;
+        !valid || !((u[i] > upper && push[i] > 0.0) || (u[i] < lower && push[i] < 0.0))
+    })
+}
+
+/// The loop's lanes: plant state, metrics and bookkeeping.
+struct Loop<const B: usize> {
+    /// The caller's index of each live lane.
+    slots: Vec<usize>,
+    /// Live lanes (the first `live` lanes; the rest of the last block are copies of lane 0).
+    live: usize,
+    x: Blocks<B>,
+    /// u_{k−1} as applied (0 before the first period).
+    u: Blocks<B>,
+    /// y_k, the true output.
+    y: Blocks<B>,
+    /// The command of this period.
+    command: Blocks<B>,
+    /// K(x_k), shared by the output and the first stage.
+    gain: Blocks<B>,
+    k1: Blocks<B>,
+    k2: Blocks<B>,
+    k3: Blocks<B>,
+    stage: Blocks<B>,
+    /// The cutoff of each lane (+∞: none).
+    limit: Blocks<B>,
+    e2: Blocks<B>,
+    abs_e: Blocks<B>,
+    t_abs_e: Blocks<B>,
+    t_e2: Blocks<B>,
+    variation: Blocks<B>,
+    peak_u: Blocks<B>,
+    overshoot: Blocks<B>,
+    /// Per disturbance onset, the peak |e| of each lane.
+    peaks: Vec<Blocks<B>>,
+}
+
+impl<const B: usize> Loop<B> {
+    fn blocks(&self) -> usize {
+        self.live.div_ceil(B)
+    }
+
+    /// Moves lane `from` to `to` (the plant's and the metrics' part).
+    fn copy_lane(&mut self, from: usize, to: usize) {
+        for v in [
+            &mut self.x,
+            &mut self.u,
+            &mut self.y,
+            &mut self.command,
+            &mut self.gain,
+            &mut self.k1,
+            &mut self.k2,
+            &mut self.k3,
+            &mut self.stage,
+            &mut self.limit,
+            &mut self.e2,
+            &mut self.abs_e,
+            &mut self.t_abs_e,
+            &mut self.t_e2,
+            &mut self.variation,
+            &mut self.peak_u,
+            &mut self.overshoot,
+        ] {
+            copy(v, from, to);
+        }
+        for v in &mut self.peaks {
+            copy(v, from, to);
+        }
+    }
+
+    /// Lane `j`'s metrics after `periods` periods.
+    fn accumulator(&self, j: usize, periods: usize, onsets: &[f64]) -> Accumulator {
+        let at = |v: &Blocks<B>| v[j / B][j % B];
+        let mut acc = Accumulator::new(onsets);
+        acc.e2 = at(&self.e2);
+        acc.abs_e = at(&self.abs_e);
+        acc.t_abs_e = at(&self.t_abs_e);
+        acc.t_e2 = at(&self.t_e2);
+        acc.variation = at(&self.variation);
+        acc.peak_u = at(&self.peak_u);
+        acc.overshoot = at(&self.overshoot);
+        for (peak, v) in acc.peaks.iter_mut().zip(&self.peaks) {
+            peak.peak_error = at(v);
+        }
+        acc.periods = periods;
+        acc
+    }
+}
+
+/// The vector kernel; `STAGES` is false only for an ideal actuator and sensor.
+#[inline(always)]
+fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw>(
+    cl: &ClosedLoop<R, D, TruePlant>,
+    mut law: L::Lanes<B>,
+    n: usize,
+    cutoffs: &[Option<Cutoff>],
+    criterion: crate::Criterion,
+) -> Vec<Run> {
+    let ts = cl.config.ts;
+    let substeps = cl.config.substeps;
+    let h = ts / f64::from(substeps);
+    let half = 0.5 * h;
+    let sixth = h / 6.0;
+    let plant = cl.plant.plant();
+    let a = plant.a();
+    let delta = cl.plant.output_uncertainty();
+    let onsets = &cl.onsets;
+    let zeros = || blocks::<B>((0..n).map(|_| 0.0));
+    let mut lp = Loop::<B> {
+        slots: (0..n).collect(),
+        live: n,
+        x: zeros(),
+        u: zeros(),
+        y: zeros(),
+        command: zeros(),
+        gain: zeros(),
+        k1: zeros(),
+        k2: zeros(),
+        k3: zeros(),
+        stage: zeros(),
+        limit: blocks::<B>((0..n).map(|j| {
+            cutoffs
+                .get(j)
+                .copied()
+                .flatten()
+                .map_or(f64::INFINITY, |c| c.limit())
+        })),
+        e2: zeros(),
+        abs_e: zeros(),
+        t_abs_e: zeros(),
+        t_e2: zeros(),
+        variation: zeros(),
+        peak_u: zeros(),
+        overshoot: zeros(),
+        peaks: onsets.iter().map(|_| zeros()).collect(),
+    };
+    let mut runs: Vec<Option<Run>> = (0..n).map(|_| None).collect();
+    // The reference's level and the sign of its last change: shared by all lanes.
+    let (mut level, mut direction) = (0.0f64, 0.0f64);
+
+    // Ends lane j (moving the last live lane into its place) with `outcome` after `periods`.
+    let mut finish =
+        |lp: &mut Loop<B>, law: &mut L::Lanes<B>, j: usize, outcome: Outcome, periods: usize| {
+            let metrics = lp.accumulator(j, periods, onsets).finish(ts);
+            if let Some(run) = runs.get_mut(lp.slots[j]) {
+                *run = Some(Run { outcome, metrics });
+            }
+            let last = lp.live - 1;
+            if j != last {
+                lp.copy_lane(last, j);
+                law.copy_lane(last, j);
+                lp.slots[j] = lp.slots[last];
+            }
+            lp.slots.pop();
+            lp.live = last;
+        };
+    // After lanes left: the slots past the live lanes become copies of lane 0 again.
+    let repad = |lp: &mut Loop<B>, law: &mut L::Lanes<B>| {
+        if lp.live > 0 {
+            for j in lp.live..lp.blocks() * B {
+                lp.copy_lane(0, j);
+                law.copy_lane(0, j);
+            }
+        }
+    };
+
+    'periods: for k in 0..cl.periods {
+        if lp.live == 0 {
+            break;
+        }
+        // k < 2³² is exact in f64.
+        let t = k as f64 * ts;
+        let r = cl.reference.value(t);
+        if !r.is_finite() {
+            while lp.live > 0 {
+                finish(
+                    &mut lp,
+                    &mut law,
+                    0,
+                    diverged(t, Divergence::Reference { value: r }),
+                    k,
+                );
+            }
+            break;
+        }
+        if r != level {
+            direction = if r > level { 1.0 } else { -1.0 };
+            level = r;
+        }
+        let noise = if STAGES {
+            cl.noise.get(k).copied().unwrap_or(0.0)
+        } else {
+            0.0
+        };
+        // Outputs and the control law, block by block.
+        let mut bad_command = false;
+        for b in 0..lp.blocks() {
+            let x = lp.x[b];
+            let [output, gain, sqrt_g] = plant.output_and_gain_lanes(&x);
+            lp.gain[b] = gain;
+            let y: [f64; B] = if delta == 0.0 {
+                output
+            } else {
+                core::array::from_fn(|i| output[i] + delta * sqrt_g[i])
+            };
+            lp.y[b] = y;
+            let (measured, lower, upper) = if STAGES {
+                let (lower, upper) = limits(cl, &lp.u[b], ts);
+                (
+                    core::array::from_fn(|i| cl.sensor.measure(y[i], noise)),
+                    lower,
+                    upper,
+                )
+            } else {
+                (y, [f64::NEG_INFINITY; B], [f64::INFINITY; B])
+            };
+            let obs = BlockObservation {
+                reference: r,
+                output: measured,
+                state: x,
+                lower,
+                upper,
+            };
+            let command = law.control(b, &obs);
+            let mut finite = true;
+            for i in 0..B {
+                finite &= command[i].is_finite();
+            }
+            bad_command |= !finite;
+            lp.command[b] = command;
+        }
+        if bad_command {
+            // Rare: a lane whose command is not finite ends before this period counts.
+            let mut j = 0;
+            while j < lp.live {
+                let command = lp.command[j / B][j % B];
+                if command.is_finite() {
+                    j += 1;
+                } else {
+                    let outcome = diverged(t, Divergence::Control { u: command });
+                    finish(&mut lp, &mut law, j, outcome, k);
+                }
+            }
+            repad(&mut lp, &mut law);
+            if lp.live == 0 {
+                break;
+            }
+        }
+        // The applied inputs and the period's metrics.
+        for b in 0..lp.blocks() {
+            let (y, command, previous) = (lp.y[b], lp.command[b], lp.u[b]);
+            // lower ≤ upper by the actuator's validation (and u_{k−1} within them).
+            let u: [f64; B] = if STAGES {
+                let (lower, upper) = limits(cl, &previous, ts);
+                core::array::from_fn(|i| command[i].max(lower[i]).min(upper[i]))
+            } else {
+                command
+            };
+            for i in 0..B {
+                let e = y[i] - r;
+                lp.overshoot[b][i] = lp.overshoot[b][i].max(e * direction);
+                let (e2, abs_e) = (e * e, e.abs());
+                lp.e2[b][i] += e2;
+                lp.abs_e[b][i] += abs_e;
+                lp.t_abs_e[b][i] += t * abs_e;
+                lp.t_e2[b][i] += t * e2;
+                if k > 0 {
+                    lp.variation[b][i] += (u[i] - previous[i]).abs();
+                }
+                lp.peak_u[b][i] = lp.peak_u[b][i].max(u[i].abs());
+            }
+            for (peaks, &onset) in lp.peaks.iter_mut().zip(onsets) {
+                if t >= onset && t <= onset + ONSET_WINDOW {
+                    for i in 0..B {
+                        peaks[b][i] = peaks[b][i].max((y[i] - r).abs());
+                    }
+                }
+            }
+            lp.u[b] = u;
+        }
+        // Early abandon: the partial criterion over the cutoff.
+        let mut over = false;
+        for b in 0..lp.blocks() {
+            let partial = partial_of(&lp, b, criterion);
+            for i in 0..B {
+                over |= partial[i] * ts > lp.limit[b][i];
+            }
+        }
+        if over {
+            let mut j = 0;
+            while j < lp.live {
+                let partial = partial_of(&lp, j / B, criterion)[j % B] * ts;
+                if partial > lp.limit[j / B][j % B] {
+                    let outcome = Outcome::Abandoned {
+                        t,
+                        lower_bound: partial,
+                    };
+                    finish(&mut lp, &mut law, j, outcome, k + 1);
+                } else {
+                    j += 1;
+                }
+            }
+            repad(&mut lp, &mut law);
+            if lp.live == 0 {
+                break;
+            }
+        }
+        // The plant: `substeps` RK4 steps with u held, each stage for every block before the
+        // next stage, every stage state checked against the domain.
+        for j in 0..substeps {
+            let t0 = t + f64::from(j) * h;
+            let d1 = cl.disturbance.value(t0);
+            let d2 = cl.disturbance.value(t0 + half);
+            let d4 = cl.disturbance.value(t0 + h);
+            if let Some(value) = [d1, d2, d4].into_iter().find(|d| !d.is_finite()) {
+                while lp.live > 0 {
+                    let outcome = diverged(t0 + h, Divergence::Disturbance { value });
+                    finish(&mut lp, &mut law, 0, outcome, k + 1);
+                }
+                break 'periods;
+            }
+            let t_end = t0 + h;
+            let blocks = lp.blocks();
+            let mut outside = false;
+            for b in 0..blocks {
+                let (x, u) = (lp.x[b], lp.u[b]);
+                let gain = if j > 0 {
+                    plant.gain_lanes(&x)
+                } else {
+                    lp.gain[b]
+                };
+                let k1: [f64; B] = core::array::from_fn(|i| gain[i] * (a * u[i] - x[i]) + d1);
+                let stage: [f64; B] = core::array::from_fn(|i| x[i] + half * k1[i]);
+                outside |= !in_domain(&stage);
+                lp.k1[b] = k1;
+                lp.stage[b] = stage;
+            }
+            if outside {
+                retire_outside::<B, L>(
+                    &cl.plant,
+                    &mut lp,
+                    &mut law,
+                    &mut finish,
+                    &repad,
+                    t_end,
+                    k + 1,
+                );
+            }
+            let mut outside = false;
+            for b in 0..lp.blocks() {
+                let (x, u, at) = (lp.x[b], lp.u[b], lp.stage[b]);
+                let gain = plant.gain_lanes(&at);
+                let k2: [f64; B] = core::array::from_fn(|i| gain[i] * (a * u[i] - at[i]) + d2);
+                let stage: [f64; B] = core::array::from_fn(|i| x[i] + half * k2[i]);
+                outside |= !in_domain(&stage);
+                lp.k2[b] = k2;
+                lp.stage[b] = stage;
+            }
+            if outside {
+                retire_outside::<B, L>(
+                    &cl.plant,
+                    &mut lp,
+                    &mut law,
+                    &mut finish,
+                    &repad,
+                    t_end,
+                    k + 1,
+                );
+            }
+            let mut outside = false;
+            for b in 0..lp.blocks() {
+                let (x, u, at) = (lp.x[b], lp.u[b], lp.stage[b]);
+                let gain = plant.gain_lanes(&at);
+                let k3: [f64; B] = core::array::from_fn(|i| gain[i] * (a * u[i] - at[i]) + d2);
+                let stage: [f64; B] = core::array::from_fn(|i| x[i] + h * k3[i]);
+                outside |= !in_domain(&stage);
+                lp.k3[b] = k3;
+                lp.stage[b] = stage;
+            }
+            if outside {
+                retire_outside::<B, L>(
+                    &cl.plant,
+                    &mut lp,
+                    &mut law,
+                    &mut finish,
+                    &repad,
+                    t_end,
+                    k + 1,
+                );
+            }
+            let mut outside = false;
+            for b in 0..lp.blocks() {
+                let (x, u, at) = (lp.x[b], lp.u[b], lp.stage[b]);
+                let (k1, k2, k3) = (lp.k1[b], lp.k2[b], lp.k3[b]);
+                let gain = plant.gain_lanes(&at);
+                let next: [f64; B] = core::array::from_fn(|i| {
+                    let k4 = gain[i] * (a * u[i] - at[i]) + d4;
+                    x[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4)
+                });
+                outside |= !in_domain(&next);
+                lp.stage[b] = next;
+            }
+            if outside {
+                retire_outside::<B, L>(
+                    &cl.plant,
+                    &mut lp,
+                    &mut law,
+                    &mut finish,
+                    &repad,
+                    t_end,
+                    k + 1,
+                );
+            }
+            for b in 0..lp.blocks() {
+                lp.x[b] = lp.stage[b];
+            }
+            if lp.live == 0 {
+                break 'periods;
+            }
+        }
+    }
+    let periods = cl.periods;
+    while lp.live > 0 {
+        // Every lane still live completed all periods.
+        let j = lp.live - 1;
+        let metrics = lp.accumulator(j, periods, onsets).finish(ts);
+        if let Some(run) = runs.get_mut(lp.slots[j]) {
+            *run = Some(Run {
+                outcome: Outcome::Completed,
+                metrics,
+            });
+        }
+        lp.live -= 1;
+    }
+    runs.into_iter()
+        .map(|run| {
+            run.unwrap_or_else(|| Run {
+                outcome: Outcome::Completed,
+                metrics: Accumulator::new(&[]).finish(ts),
+            })
+        })
+        .collect()
+}
+
+/// The actuator's limits for each lane of a block, given u_{k−1}.
+#[inline(always)]
+fn limits<const B: usize, R, D>(
+    cl: &ClosedLoop<R, D, TruePlant>,
+    previous: &[f64; B],
+    ts: f64,
+) -> ([f64; B], [f64; B]) {
+    let mut lower = [0.0; B];
+    let mut upper = [0.0; B];
+    for i in 0..B {
+        (lower[i], upper[i]) = cl.actuator.limits(previous[i], ts);
+    }
+    (lower, upper)
+}
+
+/// Whether every lane of a block lies in the IPMC's domain: finite and x ≥ 0.
+#[inline(always)]
+fn in_domain<const B: usize>(x: &[f64; B]) -> bool {
+    let mut inside = true;
+    for i in 0..B {
+        inside &= (0.0..=f64::MAX).contains(&x[i]);
+    }
+    inside
+}
+
+/// The partial sums of `criterion` of block `b`.
+#[inline(always)]
+fn partial_of<const B: usize>(lp: &Loop<B>, b: usize, criterion: crate::Criterion) -> [f64; B] {
+    match criterion {
+        crate::Criterion::Ise => lp.e2[b],
+        crate::Criterion::Iae => lp.abs_e[b],
+        crate::Criterion::Itae => lp.t_abs_e[b],
+        crate::Criterion::Itse => lp.t_e2[b],
+    }
+}
+
+/// Ends, as diverged at `t`, every live lane whose stage state left the domain.
+#[inline(never)]
+#[cold]
+fn retire_outside<const B: usize, L: VectorLaw>(
+    plant: &TruePlant,
+    lp: &mut Loop<B>,
+    law: &mut L::Lanes<B>,
+    finish: &mut impl FnMut(&mut Loop<B>, &mut L::Lanes<B>, usize, Outcome, usize),
+    repad: &impl Fn(&mut Loop<B>, &mut L::Lanes<B>),
+    t: f64,
+    periods: usize,
+) {
+    let mut j = 0;
+    while j < lp.live {
+        let x = lp.stage[j / B][j % B];
+        if (0.0..=f64::MAX).contains(&x) {
+            j += 1;
+        } else {
+            let reason = crate::ContinuousPlant::domain_error(plant, &x);
+            finish(lp, law, j, diverged(t, reason), periods);
+        }
+    }
+    repad(lp, law);
+}

@@ -1,0 +1,243 @@
+//! The vector kernel: its AVX-512/AVX2 build (whatever this CPU has), its portable build and
+//! the scalar lockstep give the same runs bit for bit, for ISMC-RRCF and PID batches of any
+//! size, with and without the actuator and sensor stages, early abandon and divergence; and
+//! a tuning gives the same gains on every path.
+
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use scenarios::{
+    Actuator, AnyController, ControllerConfig, ControllerKind, Criterion, Cutoff, Evaluator,
+    InstructionSet, Run, Scenario, Sensor, SimdPath, SwitchingKind, TuneSettings, TuningFitness,
+    Uncertainty,
+};
+
+/// Every f64 of the runs, bit for bit (Debug prints each float's shortest round-trip form).
+fn bits(runs: &[Run]) -> String {
+    format!("{runs:?}")
+}
+
+/// The runs of `gains` on `scenario` by each path: scalar, portable, this CPU's.
+fn runs_by_path(
+    scenario: &Scenario,
+    gains: &[Vec<f64>],
+    cutoffs: &[Option<Cutoff>],
+) -> [(SimdPath, Vec<Run>); 3] {
+    [SimdPath::Scalar, SimdPath::Portable, SimdPath::Auto].map(|path| {
+        let evaluator = scenario.evaluator().unwrap().with_simd(path);
+        let mut controllers: Vec<AnyController> = gains
+            .iter()
+            .map(|g| evaluator.controller(g).unwrap())
+            .collect();
+        let expected = InstructionSet::of(path);
+        assert_eq!(
+            evaluator.closed_loop().vector_path(&controllers, cutoffs),
+            expected,
+            "{path:?} runs on the kernel it names"
+        );
+        (path, evaluator.evaluate_lockstep(&mut controllers, cutoffs))
+    })
+}
+
+fn assert_paths_agree(
+    scenario: &Scenario,
+    gains: &[Vec<f64>],
+    cutoffs: &[Option<Cutoff>],
+    what: &str,
+) {
+    let [(_, scalar), rest @ ..] = runs_by_path(scenario, gains, cutoffs);
+    assert_eq!(scalar.len(), gains.len());
+    for (path, runs) in rest {
+        assert_eq!(
+            bits(&runs),
+            bits(&scalar),
+            "{what}: {path:?} against the scalar lockstep"
+        );
+    }
+}
+
+/// `n` gain vectors drawn in `controller`'s search box (seeded).
+fn draws(kind: ControllerKind, n: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let bounds = kind.search_bounds();
+    (0..n)
+        .map(|_| {
+            bounds
+                .iter()
+                .map(|b| rng.random_range(b.lower..=b.upper))
+                .collect()
+        })
+        .collect()
+}
+
+fn short(mut scenario: Scenario, horizon: f64) -> Scenario {
+    scenario.simulation.horizon = horizon;
+    scenario
+}
+
+/// The paper's loop, disturbed, and a lab's: ±2 V at 500 V/s, noise and quantization, ΔN.
+fn settings() -> Vec<(&'static str, Scenario)> {
+    let paper = short(Scenario::paper(), 12.0);
+    let mut disturbed = paper.clone();
+    disturbed.disturbed = true;
+    let mut lab = disturbed.clone();
+    lab.actuator = Actuator {
+        rate_limit: 500.0,
+        ..Actuator::symmetric(2.0).unwrap()
+    };
+    lab.sensor = Sensor {
+        noise: 1e-3,
+        quantization: 1e-4,
+        seed: 5,
+    };
+    lab.uncertainty = Uncertainty {
+        output: 0.05,
+        ..Uncertainty::default()
+    };
+    vec![("paper", paper), ("disturbed", disturbed), ("lab", lab)]
+}
+
+fn with_controller(scenario: &Scenario, config: ControllerConfig) -> Scenario {
+    let mut s = scenario.clone();
+    s.controller = config;
+    s
+}
+
+#[test]
+fn ismc_rrcf_batches_of_every_size_are_bit_identical_on_every_path() {
+    for (name, scenario) in settings() {
+        for (n, seed) in [(1, 1), (3, 2), (4, 3), (5, 4), (9, 5), (13, 6)] {
+            let mut gains = draws(ControllerKind::IsmcRrcf, n, seed);
+            gains[0] = vec![42.02, 90.68, 0.89, 0.34, 0.0013];
+            let config = ControllerConfig::new(ControllerKind::IsmcRrcf, gains[0].clone());
+            assert_paths_agree(&with_controller(&scenario, config), &gains, &[], name);
+        }
+    }
+}
+
+#[test]
+fn sign_switching_and_anti_windup_off_are_bit_identical_on_every_path() {
+    let (_, lab) = settings().pop().unwrap();
+    let gains = draws(ControllerKind::IsmcRrcf, 6, 7);
+    let mut sign = ControllerConfig::new(ControllerKind::IsmcRrcf, gains[0].clone());
+    sign.switching = Some(SwitchingKind::Sign);
+    assert_paths_agree(&with_controller(&lab, sign), &gains, &[], "sign");
+    let mut windup = ControllerConfig::new(ControllerKind::IsmcRrcf, gains[0].clone());
+    windup.anti_windup = Some(false);
+    assert_paths_agree(
+        &with_controller(&lab, windup),
+        &gains,
+        &[],
+        "no anti-windup",
+    );
+}
+
+#[test]
+fn abandoned_lanes_leave_the_vector_with_the_same_bits() {
+    for (name, scenario) in settings() {
+        let gains = draws(ControllerKind::IsmcRrcf, 11, 8);
+        let config = ControllerConfig::new(ControllerKind::IsmcRrcf, gains[0].clone());
+        let scenario = with_controller(&scenario, config);
+        // The full costs, then cutoffs between them: about half the lanes stop early, at
+        // different periods; one lane without a cutoff.
+        let [(_, full), ..] = runs_by_path(&scenario, &gains, &[]);
+        let mut costs: Vec<f64> = full.iter().map(|r| r.metrics.ise).collect();
+        costs.sort_by(f64::total_cmp);
+        let median = costs[costs.len() / 2];
+        let cutoffs: Vec<Option<Cutoff>> = (0..gains.len())
+            .map(|j| {
+                (j != 3)
+                    .then(|| Cutoff::new(Criterion::Ise, median * (0.5 + 0.1 * j as f64)).unwrap())
+            })
+            .collect();
+        let [(_, scalar), ..] = runs_by_path(&scenario, &gains, &cutoffs);
+        let abandoned = scalar.iter().filter(|r| !r.outcome.is_completed()).count();
+        assert!(
+            (2..gains.len()).contains(&abandoned),
+            "{name}: {abandoned} abandoned"
+        );
+        assert_paths_agree(&scenario, &gains, &cutoffs, name);
+    }
+}
+
+#[test]
+fn pid_batches_with_diverging_lanes_are_bit_identical_on_every_path() {
+    for (name, scenario) in settings() {
+        let mut gains = draws(ControllerKind::Pid, 9, 9);
+        // These drive x out of its domain in the paper's loop: the lanes leave mid-run.
+        gains[2] = vec![500.0, 10_000.0, 5.0];
+        gains[6] = vec![480.0, 9_000.0, 4.0];
+        let config = ControllerConfig::new(ControllerKind::Pid, gains[0].clone());
+        let scenario = with_controller(&scenario, config);
+        if name == "paper" {
+            let [(_, scalar), ..] = runs_by_path(&scenario, &gains, &[]);
+            assert!(
+                scalar.iter().any(|r| !r.outcome.is_completed()),
+                "a PID lane diverges"
+            );
+        }
+        assert_paths_agree(&scenario, &gains, &[], name);
+    }
+}
+
+#[test]
+fn batches_without_a_vector_form_run_on_the_scalar_lockstep() {
+    let scenario = short(Scenario::paper(), 1.0);
+    let evaluator: Evaluator = scenario.evaluator().unwrap();
+    let model = scenario.model().unwrap();
+    let ismc = ControllerConfig::new(
+        ControllerKind::IsmcRrcf,
+        vec![42.02, 90.68, 0.89, 0.34, 0.0013],
+    );
+    let pid = ControllerConfig::new(ControllerKind::Pid, vec![200.0, 200.0, 0.0]);
+    let pi = ControllerConfig::new(ControllerKind::PiRrcf, vec![8.6, 8669.0]);
+    let mixed = [ismc.build(model).unwrap(), pid.build(model).unwrap()];
+    assert_eq!(evaluator.closed_loop().vector_path(&mixed, &[]), None);
+    assert_eq!(
+        evaluator
+            .closed_loop()
+            .vector_path(&[pi.build(model).unwrap()], &[]),
+        None
+    );
+    let two = [
+        Some(Cutoff::new(Criterion::Ise, 1.0).unwrap()),
+        Some(Cutoff::new(Criterion::Iae, 1.0).unwrap()),
+    ];
+    let both = [ismc.build(model).unwrap(), ismc.build(model).unwrap()];
+    assert_eq!(evaluator.closed_loop().vector_path(&both, &two), None);
+    assert_eq!(
+        evaluator.closed_loop().vector_path(&both, &two[..1]),
+        Some(InstructionSet::detect())
+    );
+}
+
+#[test]
+fn a_tuning_finds_the_same_gains_on_every_path() {
+    let mut scenario = short(Scenario::paper(), 4.0);
+    scenario.disturbed = true;
+    let settings = TuneSettings {
+        particles: 12,
+        generations: 6,
+        batch_size: 6,
+        ..TuneSettings::default()
+    };
+    let results = [SimdPath::Scalar, SimdPath::Portable, SimdPath::Auto].map(|path| {
+        let evaluator = scenario.evaluator().unwrap().with_simd(path);
+        let fitness = TuningFitness::new(evaluator, settings.criterion);
+        let result = scenarios::run_swarm(
+            ControllerKind::IsmcRrcf,
+            &fitness,
+            &settings,
+            &mut (),
+            0,
+            || 0,
+        )
+        .unwrap();
+        (
+            result.gains.iter().map(|g| g.to_bits()).collect::<Vec<_>>(),
+            result.fitness.to_bits(),
+            result.evaluations,
+        )
+    });
+    assert_eq!(results[1], results[0], "portable against scalar");
+    assert_eq!(results[2], results[0], "this CPU against scalar");
+}
