@@ -17,7 +17,8 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::solver::{StallMemory, better, violation};
 use crate::{
-    Boundary, Config, ConfigBuilder, Inertia, InertiaSchedule, PsoError, State, StopReason,
+    Boundary, Config, ConfigBuilder, Inertia, InertiaSchedule, Parallelism, PsoError, State,
+    StopReason,
 };
 
 /// The version of the state format; bumped on any change of [`StateData`].
@@ -91,9 +92,19 @@ struct ConfigData {
     boundary: Boundary,
     seed: u64,
     batch_size: usize,
+    /// Written only when not [`Parallelism::Auto`], and `Auto` when absent: the configuration of
+    /// an `Auto` run serializes as before the setting existed, and older data still loads. It
+    /// does not change the run, so it is no part of the checkpoint's identity.
+    #[serde(default, skip_serializing_if = "is_auto")]
+    parallelism: Parallelism,
     early_abandon: bool,
     target_fitness: Option<u64>,
     stall: Option<StallData>,
+}
+
+/// Whether `parallelism` is the default, left out of the serialized configuration.
+fn is_auto(parallelism: &Parallelism) -> bool {
+    *parallelism == Parallelism::Auto
 }
 
 impl From<&Config> for ConfigData {
@@ -127,6 +138,7 @@ impl From<&Config> for ConfigData {
             boundary: c.boundary,
             seed: c.seed,
             batch_size: c.batch_size,
+            parallelism: c.parallelism,
             early_abandon: c.early_abandon,
             target_fitness: c.target_fitness.map(f64::to_bits),
             stall: c.stall.map(|s| StallData {
@@ -179,6 +191,7 @@ impl TryFrom<ConfigData> for Config {
                 .boundary(d.boundary)
                 .seed(d.seed)
                 .batch_size(d.batch_size)
+                .parallelism(d.parallelism)
                 .early_abandon(d.early_abandon);
         if let Some(target) = d.target_fitness {
             builder = builder.target_fitness(f64::from_bits(target));
@@ -407,6 +420,7 @@ impl TryFrom<StateData> for State {
             },
             stop: d.stop,
             config,
+            work: None,
         })
     }
 }

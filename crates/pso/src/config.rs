@@ -83,6 +83,51 @@ pub enum Boundary {
     Reflect,
 }
 
+/// How the solver spreads a generation's batches (the update of Eqs. 11–12 and the evaluation of
+/// [`ConfigBuilder::batch_size`] consecutive particles each) over the current rayon pool.
+///
+/// The choice changes only where the work runs, never what it computes: the batches are the
+/// configured ones on every path (a [`crate::Fitness::cost_batch`] sees the same batches with
+/// the same positions and cutoffs), each particle draws from its own random stream, and the
+/// bests are updated serially in particle order afterwards. Positions, velocities, bests,
+/// fitness values, evaluation counts, the history and the result are bit-identical for every
+/// setting and every number of threads. Only [`crate::Generation::parallel`] tells which path
+/// ran.
+///
+/// Handing the batches to the pool costs of the order of ten microseconds per generation, more
+/// when the run is started from a thread outside the pool, whose workers must then be woken.
+/// For a cheap fitness that hand-off can take longer than the whole generation; [`Auto`]
+/// avoids it.
+///
+/// [`Auto`]: Parallelism::Auto
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
+pub enum Parallelism {
+    /// Decide every generation from the measured cost of the previous one (the default).
+    ///
+    /// The solver times each generation's batches and adds up their durations, the cost of the
+    /// generation on one thread. While that cost is below [`Parallelism::AUTO_THRESHOLD`]
+    /// (50 µs), or the pool has one thread, the next generation runs serially on the calling
+    /// thread, without any rayon call; above it, the batches go to the pool as with
+    /// [`Parallelism::Parallel`]. With no measurement yet (generation 0, or the first
+    /// generation after a checkpoint is deserialized), the first batch runs alone on the calling
+    /// thread and its duration times the number of batches estimates the generation's cost.
+    #[default]
+    Auto,
+    /// Every batch on the calling thread, one after another; rayon is never called.
+    Serial,
+    /// Every generation's batches handed to the current rayon pool (the behaviour before
+    /// [`Parallelism::Auto`]).
+    Parallel,
+}
+
+impl Parallelism {
+    /// The generation cost above which [`Parallelism::Auto`] goes parallel: 50 µs, a few times
+    /// the pool's hand-off cost.
+    pub const AUTO_THRESHOLD: std::time::Duration = std::time::Duration::from_micros(50);
+}
+
 /// Stop when the best fitness has not improved by a relative `tolerance` for `generations`
 /// consecutive generations.
 ///
@@ -110,6 +155,7 @@ pub struct Config {
     pub(crate) boundary: Boundary,
     pub(crate) seed: u64,
     pub(crate) batch_size: usize,
+    pub(crate) parallelism: Parallelism,
     pub(crate) early_abandon: bool,
     pub(crate) target_fitness: Option<f64>,
     pub(crate) stall: Option<Stall>,
@@ -118,7 +164,7 @@ pub struct Config {
 impl Config {
     /// A builder with the paper's settings (SPEC §5): `m = 20`, `G_max = 200`, `C1 = C2 = 1.4`,
     /// Eq. (13) over `W = [0.4, 0.9]`, `|v| <= 10 %` of each range, clamp at the bounds, seed 0,
-    /// batch size 4, early abandon on, no target, no stall rule.
+    /// batch size 4, [`Parallelism::Auto`], early abandon on, no target, no stall rule.
     ///
     /// `bounds` gives `(lower, upper)` per dimension.
     pub fn builder(bounds: impl IntoIterator<Item = (f64, f64)>) -> ConfigBuilder {
@@ -133,6 +179,7 @@ impl Config {
             boundary: Boundary::Clamp,
             seed: 0,
             batch_size: 4,
+            parallelism: Parallelism::Auto,
             early_abandon: true,
             target_fitness: None,
             stall: None,
@@ -207,6 +254,11 @@ impl Config {
     pub fn batch_size(&self) -> usize {
         self.batch_size
     }
+    /// How the batches are spread over the rayon pool; the result does not depend on it.
+    #[must_use]
+    pub fn parallelism(&self) -> Parallelism {
+        self.parallelism
+    }
     /// Whether monotone fitness functions receive the personal best as a cutoff.
     #[must_use]
     pub fn early_abandon(&self) -> bool {
@@ -236,7 +288,8 @@ impl Config {
 impl Config {
     /// The name of the first setting in which `other` differs from `self`, comparing floats
     /// bit for bit; `None` if the two would run identically. A custom inertia schedule is
-    /// compared by its range and its weights at `G = 0 ..= G_max`.
+    /// compared by its range and its weights at `G = 0 ..= G_max`. The [`Parallelism`] is not
+    /// compared: it does not change the run.
     pub(crate) fn first_difference(&self, other: &Config) -> Option<&'static str> {
         fn floats(a: &[f64], b: &[f64]) -> bool {
             a.len() == b.len() && a.iter().zip(b).all(|(a, b)| a.to_bits() == b.to_bits())
@@ -320,6 +373,7 @@ pub struct ConfigBuilder {
     boundary: Boundary,
     seed: u64,
     batch_size: usize,
+    parallelism: Parallelism,
     early_abandon: bool,
     target_fitness: Option<f64>,
     stall: Option<Stall>,
@@ -372,9 +426,18 @@ impl ConfigBuilder {
         self
     }
     /// Particles per evaluation batch (default 4). The swarm is split into consecutive batches of
-    /// this size (the last may be shorter); the batches do not depend on the thread count.
+    /// this size (the last may be shorter); the batches do not depend on the thread count nor
+    /// on the [`Parallelism`].
     pub fn batch_size(mut self, batch_size: usize) -> Self {
         self.batch_size = batch_size;
+        self
+    }
+    /// Whether the batches go to the rayon pool: [`Parallelism::Auto`] (the default) decides
+    /// from the measured cost of each generation, [`Parallelism::Serial`] and
+    /// [`Parallelism::Parallel`] force one path. Every value is valid, and the result is
+    /// bit-identical whichever path runs.
+    pub fn parallelism(mut self, parallelism: Parallelism) -> Self {
+        self.parallelism = parallelism;
         self
     }
     /// Pass the personal best as a cutoff to monotone fitness functions (default `true`).
@@ -537,6 +600,7 @@ impl ConfigBuilder {
             boundary: self.boundary,
             seed: self.seed,
             batch_size: self.batch_size,
+            parallelism: self.parallelism,
             early_abandon: self.early_abandon,
             target_fitness: self.target_fitness,
             stall: self.stall,
@@ -568,5 +632,20 @@ mod tests {
         assert!((config.velocity_max()[1] - 0.0009).abs() < 1e-15);
         assert_eq!(config.boundary(), Boundary::Clamp);
         assert_eq!(config.batch_size(), 4);
+        assert_eq!(config.parallelism(), Parallelism::Auto);
+    }
+
+    #[test]
+    fn parallelism_is_not_a_difference() {
+        let bounds = [(0.0, 1.0)];
+        let auto = Config::paper(bounds).unwrap();
+        for parallelism in [Parallelism::Serial, Parallelism::Parallel] {
+            let other = Config::builder(bounds)
+                .parallelism(parallelism)
+                .build()
+                .unwrap();
+            assert_eq!(other.parallelism(), parallelism);
+            assert_eq!(auto.first_difference(&other), None);
+        }
     }
 }

@@ -9,7 +9,8 @@
 //!
 //! - [`Config`] / [`ConfigBuilder`]: bounds, swarm size `m`, `G_max`, `C1`, `C2`, the
 //!   [`Inertia`] schedule (Eq. 13 by default, constant, or an [`InertiaSchedule`]), velocity
-//!   bounds, [`Boundary`] handling, seed, batch size, stopping rules ([`Stall`], target).
+//!   bounds, [`Boundary`] handling, seed, batch size, [`Parallelism`], stopping rules
+//!   ([`Stall`], target).
 //!   [`ConfigBuilder::build`] validates everything, including the stability condition of
 //!   Eq. (15), and returns a typed [`PsoError`]. [`Config::paper`] gives SPEC §5's setting.
 //! - [`Fitness`], [`Evaluation`], [`Batch`]: the problem. Closures `Fn(&[f64]) -> f64` are
@@ -40,8 +41,8 @@
 //!    `v ← w^G·v + C1·r1·(p_i − x) + C2·r2·(p_g − x)` with `r1, r2 ~ U[0, 1)` drawn per
 //!    dimension (`χ = C·r`), then `|v| <= v_max`;
 //! 3. Eq. (12): `x ← x + v`, then the position bounds ([`Boundary`]);
-//! 4. all particles are evaluated, in parallel, in fixed batches of
-//!    [`ConfigBuilder::batch_size`] consecutive particles;
+//! 4. all particles are evaluated in fixed batches of [`ConfigBuilder::batch_size`]
+//!    consecutive particles, serially or in parallel (see [Parallelism](#parallelism));
 //! 5. a personal best is replaced only by a *strictly* lower cost (Algorithm 1, step 6) —
 //!    under constraints, by a strictly better candidate in Deb's order (below);
 //! 6. the global best is the lowest personal best, lowest particle index on ties (step 8).
@@ -62,7 +63,30 @@
 //! initial velocities `v_max·(2u − 1)`, then per generation and per dimension `r1` and `r2`
 //! (each `u` is `rng.random::<f64>()`, uniform in `[0, 1)`). No stream is shared, batches are
 //! fixed, and the bests are updated serially in particle order, so a run is bit-identical on
-//! any number of threads and any rayon pool. A seeded regression test pins exact values.
+//! any number of threads, any rayon pool and any [`Parallelism`]. A seeded regression test
+//! pins exact values.
+//!
+//! # Parallelism
+//!
+//! Each generation's batches (the update of steps 2–3 and the evaluation of step 4, batch by
+//! batch) run either one after another on the calling thread or on the current rayon pool.
+//! [`ConfigBuilder::parallelism`] chooses: [`Parallelism::Serial`], [`Parallelism::Parallel`],
+//! or, by default, [`Parallelism::Auto`], which times every generation and runs the next one
+//! serially, without any rayon call, while a generation costs less than
+//! [`Parallelism::AUTO_THRESHOLD`] (50 µs) on one thread or the pool has a single thread, and
+//! in parallel above it. Handing a generation to the pool costs of the order of 10 µs, several
+//! times more from a thread outside the pool; for a cheap fitness (a 30-dimensional sphere, say)
+//! that is longer than the generation itself, and `Auto` saves it. A costly fitness (a
+//! closed-loop simulation per particle) takes the parallel path from generation 0 on.
+//!
+//! **The result does not depend on the choice.** Every path evaluates the configured batches
+//! (a [`Fitness::cost_batch`] sees the same batches, positions and cutoffs), each particle
+//! consumes its own random stream in the same order, and the bests are updated serially in
+//! particle order after the batches; positions, velocities, bests, fitness values, evaluation
+//! counts, the history and the result are bit-identical for every [`Parallelism`] and every
+//! number of threads. [`Generation::parallel`] reports which path a generation took. The
+//! setting is not part of a checkpoint's identity: [`Pso::resume`] and [`Pso::step`] apply the
+//! solver's.
 //!
 //! # Fitness hygiene
 //!
@@ -218,7 +242,9 @@ mod fitness;
 mod observer;
 mod solver;
 
-pub use crate::config::{Boundary, Config, ConfigBuilder, Inertia, InertiaSchedule, Stall};
+pub use crate::config::{
+    Boundary, Config, ConfigBuilder, Inertia, InertiaSchedule, Parallelism, Stall,
+};
 pub use crate::error::PsoError;
 pub use crate::fitness::{Batch, Evaluation, Fitness};
 pub use crate::observer::{Generation, GenerationRecord, Observer, Recorder};

@@ -24,6 +24,10 @@ pub struct Generation<'a> {
     pub mean_fitness: Option<f64>,
     /// Population standard deviation of the same values, `None` if there are none.
     pub fitness_spread: Option<f64>,
+    /// Whether any batch of this generation was handed to the rayon pool (see
+    /// [`crate::Parallelism`]); `false` when every batch ran on the calling thread. Nothing
+    /// else in a generation depends on it.
+    pub parallel: bool,
     /// Fitness evaluations so far, this generation included.
     pub evaluations: usize,
     /// Evaluations of this generation that were abandoned early.

@@ -1,12 +1,16 @@
 //! The solver: Algorithm 1 with synchronous updates (Eqs. 11–13), ranking candidates by Deb's
 //! feasibility rules when the fitness has constraints.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::{
-    Batch, Boundary, Config, Evaluation, Fitness, Generation, Inertia, Observer, PsoError,
+    Batch, Boundary, Config, Evaluation, Fitness, Generation, Inertia, Observer, Parallelism,
+    PsoError,
 };
 
 /// Why a run ended.
@@ -145,6 +149,10 @@ pub struct State {
     pub(crate) stall: StallMemory,
     /// Set when a stopping rule fired at `generation`.
     pub(crate) stop: Option<StopReason>,
+    /// The cost of the last generation's batches on one thread, as measured under
+    /// [`Parallelism::Auto`] (`None` before a measurement). It steers only where the next
+    /// generation runs, never what it computes, and is not checkpointed.
+    pub(crate) work: Option<Duration>,
 }
 
 /// Per-generation buffers, allocated once per run; none of it survives a generation.
@@ -154,6 +162,205 @@ struct Scratch<E> {
     /// `m·max(k, 1)` values, so that batches split evenly even for `k = 0`.
     constraints: Vec<f64>,
     results: Vec<Result<Evaluation, E>>,
+}
+
+/// One batch's share of the per-generation buffers.
+struct Lane<'a, E> {
+    positions: &'a mut [f64],
+    velocities: &'a mut [f64],
+    best_positions: &'a [f64],
+    rngs: &'a mut [ChaCha8Rng],
+    cutoffs: &'a [f64],
+    results: &'a mut [Result<Evaluation, E>],
+    constraints: &'a mut [f64],
+}
+
+/// Consecutive particles of the swarm, cut into batches of `batch` (the last may be shorter)
+/// on every path: [`Lanes::serial`] and [`Lanes::parallel`] hand the same [`Lane`]s to the
+/// work, so where a batch runs never changes what it computes.
+struct Lanes<'a, E> {
+    batch: usize,
+    dimension: usize,
+    /// Constraint values per particle in `constraints`, `max(k, 1)`.
+    stride: usize,
+    positions: &'a mut [f64],
+    velocities: &'a mut [f64],
+    best_positions: &'a [f64],
+    rngs: &'a mut [ChaCha8Rng],
+    cutoffs: &'a [f64],
+    results: &'a mut [Result<Evaluation, E>],
+    constraints: &'a mut [f64],
+}
+
+/// `values` split after `mid` elements (all of them if there are fewer).
+fn split_mut<T>(values: &mut [T], mid: usize) -> (&mut [T], &mut [T]) {
+    values.split_at_mut(mid.min(values.len()))
+}
+
+/// `values` split after `mid` elements (all of them if there are fewer).
+fn split<T>(values: &[T], mid: usize) -> (&[T], &[T]) {
+    values.split_at(mid.min(values.len()))
+}
+
+/// Whether a generation costing `cost` on one thread is worth handing to the pool: never in a
+/// one-thread pool. Below the threshold rayon is not even asked for its size.
+fn worth_parallel(cost: Duration) -> bool {
+    cost >= Parallelism::AUTO_THRESHOLD && rayon::current_num_threads() > 1
+}
+
+impl<'a, E: Send> Lanes<'a, E> {
+    /// Number of batches.
+    fn batches(&self) -> usize {
+        self.rngs.len().div_ceil(self.batch)
+    }
+
+    /// The first batch and the rest.
+    fn split_first(self) -> (Self, Self) {
+        let Lanes {
+            batch,
+            dimension,
+            stride,
+            ..
+        } = self;
+        let (n, l) = (batch, batch * dimension);
+        let (positions, positions_rest) = split_mut(self.positions, l);
+        let (velocities, velocities_rest) = split_mut(self.velocities, l);
+        let (best_positions, best_positions_rest) = split(self.best_positions, l);
+        let (rngs, rngs_rest) = split_mut(self.rngs, n);
+        let (cutoffs, cutoffs_rest) = split(self.cutoffs, n);
+        let (results, results_rest) = split_mut(self.results, n);
+        let (constraints, constraints_rest) = split_mut(self.constraints, n * stride);
+        let lanes =
+            |positions, velocities, best_positions, rngs, cutoffs, results, constraints| Lanes {
+                batch,
+                dimension,
+                stride,
+                positions,
+                velocities,
+                best_positions,
+                rngs,
+                cutoffs,
+                results,
+                constraints,
+            };
+        (
+            lanes(
+                positions,
+                velocities,
+                best_positions,
+                rngs,
+                cutoffs,
+                results,
+                constraints,
+            ),
+            lanes(
+                positions_rest,
+                velocities_rest,
+                best_positions_rest,
+                rngs_rest,
+                cutoffs_rest,
+                results_rest,
+                constraints_rest,
+            ),
+        )
+    }
+
+    /// Every batch on the calling thread, in order.
+    fn serial(self, work: &impl Fn(Lane<'_, E>)) {
+        let (n, l) = (self.batch, self.batch * self.dimension);
+        self.positions
+            .chunks_mut(l)
+            .zip(self.velocities.chunks_mut(l))
+            .zip(self.best_positions.chunks(l))
+            .zip(self.rngs.chunks_mut(n))
+            .zip(self.cutoffs.chunks(n))
+            .zip(self.results.chunks_mut(n))
+            .zip(self.constraints.chunks_mut(n * self.stride))
+            .for_each(
+                |(
+                    (((((positions, velocities), best_positions), rngs), cutoffs), results),
+                    constraints,
+                )| {
+                    work(Lane {
+                        positions,
+                        velocities,
+                        best_positions,
+                        rngs,
+                        cutoffs,
+                        results,
+                        constraints,
+                    });
+                },
+            );
+    }
+
+    /// The batches handed to the current rayon pool.
+    fn parallel(self, work: &(impl Fn(Lane<'_, E>) + Sync)) {
+        let (n, l) = (self.batch, self.batch * self.dimension);
+        self.positions
+            .par_chunks_mut(l)
+            .zip(self.velocities.par_chunks_mut(l))
+            .zip(self.best_positions.par_chunks(l))
+            .zip(self.rngs.par_chunks_mut(n))
+            .zip(self.cutoffs.par_chunks(n))
+            .zip(self.results.par_chunks_mut(n))
+            .zip(self.constraints.par_chunks_mut(n * self.stride))
+            .for_each(
+                |(
+                    (((((positions, velocities), best_positions), rngs), cutoffs), results),
+                    constraints,
+                )| {
+                    work(Lane {
+                        positions,
+                        velocities,
+                        best_positions,
+                        rngs,
+                        cutoffs,
+                        results,
+                        constraints,
+                    });
+                },
+            );
+    }
+
+    /// [`Parallelism::Auto`]: serial while the last generation's cost `last` is below the
+    /// threshold, parallel above it; without a measurement, the first batch runs alone and
+    /// its duration times the number of batches stands for the cost. Returns whether any batch
+    /// went to the pool, and the cost of this generation on one thread (the sum of its
+    /// batches' durations).
+    fn auto(
+        self,
+        last: Option<Duration>,
+        work: &(impl Fn(Lane<'_, E>) + Sync),
+    ) -> (bool, Duration) {
+        let (first, rest, estimate) = match last {
+            Some(cost) => (Duration::ZERO, self, cost),
+            None => {
+                let batches = u32::try_from(self.batches()).unwrap_or(u32::MAX);
+                let (first, rest) = self.split_first();
+                let start = Instant::now();
+                first.serial(work);
+                let first = start.elapsed();
+                (first, rest, first.saturating_mul(batches))
+            }
+        };
+        if rest.rngs.is_empty() || !worth_parallel(estimate) {
+            let start = Instant::now();
+            rest.serial(work);
+            return (false, first.saturating_add(start.elapsed()));
+        }
+        let nanos = AtomicU64::new(0);
+        rest.parallel(&|lane: Lane<'_, E>| {
+            let start = Instant::now();
+            work(lane);
+            let elapsed = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
+            nanos.fetch_add(elapsed, Ordering::Relaxed);
+        });
+        (
+            true,
+            first.saturating_add(Duration::from_nanos(nanos.into_inner())),
+        )
+    }
 }
 
 impl<E> Scratch<E> {
@@ -269,6 +476,7 @@ impl State {
                 count: 0,
             },
             stop: None,
+            work: None,
         }
     }
 
@@ -386,41 +594,66 @@ impl State {
             velocity_max: &config.velocity_max,
             boundary: config.boundary,
         });
-        // Eqs. (11)-(12) and the evaluation, in fixed batches of particles.
-        let chunk = batch * dimension;
-        self.positions
-            .par_chunks_mut(chunk)
-            .zip(self.velocities.par_chunks_mut(chunk))
-            .zip(self.best_positions.par_chunks(chunk))
-            .zip(self.rngs.par_chunks_mut(batch))
-            .zip(scratch.cutoffs.par_chunks(batch))
-            .zip(scratch.results.par_chunks_mut(batch))
-            .zip(scratch.constraints.par_chunks_mut(batch * stride))
-            .for_each(|((((((x, v), p), rngs), cutoffs), results), constraints)| {
-                if let Some(update) = &update {
-                    for (((x, v), p), rng) in x
-                        .chunks_exact_mut(dimension)
-                        .zip(v.chunks_exact_mut(dimension))
-                        .zip(p.chunks_exact(dimension))
-                        .zip(rngs.iter_mut())
-                    {
-                        update_particle(x, v, p, rng, update);
-                    }
+        // Eqs. (11)-(12) and the evaluation, in the fixed batches of particles, on the path
+        // the parallelism chooses; every path runs the same batches through `work`.
+        let work = |lane: Lane<'_, F::Error>| {
+            if let Some(update) = &update {
+                for (((x, v), p), rng) in lane
+                    .positions
+                    .chunks_exact_mut(dimension)
+                    .zip(lane.velocities.chunks_exact_mut(dimension))
+                    .zip(lane.best_positions.chunks_exact(dimension))
+                    .zip(lane.rngs.iter_mut())
+                {
+                    update_particle(x, v, p, rng, update);
                 }
-                // A result the fitness leaves unwritten counts as failed, never stale; so do
-                // unwritten constraint values.
-                for result in results.iter_mut() {
-                    *result = Ok(Evaluation::Complete(f64::NAN));
-                }
-                let constraints = constraints.get_mut(..results.len() * k).unwrap_or_default();
-                constraints.fill(f64::NAN);
-                let cutoffs = cutoffs_on.then_some(cutoffs);
-                fitness.cost_batch_with_constraints(
-                    Batch::new(x, dimension, cutoffs),
-                    constraints,
-                    results,
-                );
-            });
+            }
+            // A result the fitness leaves unwritten counts as failed, never stale; so do
+            // unwritten constraint values.
+            for result in lane.results.iter_mut() {
+                *result = Ok(Evaluation::Complete(f64::NAN));
+            }
+            let constraints = lane
+                .constraints
+                .get_mut(..lane.results.len() * k)
+                .unwrap_or_default();
+            constraints.fill(f64::NAN);
+            let cutoffs = cutoffs_on.then_some(lane.cutoffs);
+            fitness.cost_batch_with_constraints(
+                Batch::new(lane.positions, dimension, cutoffs),
+                constraints,
+                lane.results,
+            );
+        };
+        let lanes = Lanes {
+            batch,
+            dimension,
+            stride,
+            positions: &mut self.positions,
+            velocities: &mut self.velocities,
+            best_positions: &self.best_positions,
+            rngs: &mut self.rngs,
+            cutoffs: &scratch.cutoffs,
+            results: &mut scratch.results,
+            constraints: &mut scratch.constraints,
+        };
+        let parallel = match config.parallelism {
+            Parallelism::Serial => {
+                lanes.serial(&work);
+                self.work = None;
+                false
+            }
+            Parallelism::Parallel => {
+                lanes.parallel(&work);
+                self.work = None;
+                true
+            }
+            Parallelism::Auto => {
+                let (parallel, cost) = lanes.auto(self.work, &work);
+                self.work = Some(cost);
+                parallel
+            }
+        };
         self.evaluations += m;
 
         // Personal bests by Deb's rules (a strictly better key replaces), then the global best
@@ -508,6 +741,7 @@ impl State {
             best_particle: index,
             mean_fitness,
             fitness_spread,
+            parallel,
             evaluations: self.evaluations,
             abandoned,
             failed,
@@ -592,7 +826,8 @@ impl Pso {
 
     /// Minimizes `fitness`, reporting every generation to `observer`.
     ///
-    /// Runs on the current rayon pool; the result is the same for any number of threads.
+    /// Runs on the calling thread and, as [`Parallelism`] decides, on the current rayon pool;
+    /// the result is the same for any number of threads and any [`Parallelism`].
     /// Equivalent to [`Pso::start`] then [`Pso::resume`].
     ///
     /// # Errors
@@ -633,6 +868,8 @@ impl Pso {
     /// [`PsoError::RunFinished`] if a stopping rule already fired (then
     /// [`State::result`] is the result); the errors of [`Pso::resume`] for a state of another
     /// configuration or fitness; [`PsoError::ScheduleOutOfRange`], leaving `state` unchanged.
+    ///
+    /// The solver's [`Parallelism`] replaces the state's (it is not part of a run's identity).
     pub fn step<F, O>(
         &self,
         state: &mut State,
@@ -644,6 +881,7 @@ impl Pso {
         O: Observer + ?Sized,
     {
         self.check(state, fitness)?;
+        state.config.parallelism = self.config.parallelism;
         if state.stop.is_some() {
             return Err(PsoError::RunFinished {
                 generation: state.generation,
@@ -658,7 +896,8 @@ impl Pso {
     /// `observer` (without [`Observer::observe_init`]: the run was started before), and
     /// returns the result. A state saved after generation `G` of a run and resumed gives, bit
     /// for bit, the result and the generations `G+1 ..` of the uninterrupted run, on any
-    /// number of threads.
+    /// number of threads. The solver's [`Parallelism`] replaces the state's: it is no part of
+    /// the checkpoint's identity and does not change the result.
     ///
     /// # Errors
     /// [`PsoError::CheckpointMismatch`] if `state` was made with another configuration (the
@@ -668,7 +907,7 @@ impl Pso {
     /// constraints; otherwise as [`Pso::run`].
     pub fn resume<F, O>(
         &self,
-        state: State,
+        mut state: State,
         fitness: &F,
         observer: &mut O,
     ) -> Result<PsoResult, PsoError>
@@ -677,6 +916,7 @@ impl Pso {
         O: Observer + ?Sized,
     {
         self.check(&state, fitness)?;
+        state.config.parallelism = self.config.parallelism;
         let mut scratch = Scratch::new(self.config.swarm_size, state.constraint_count);
         self.finish(state, fitness, &mut scratch, observer)
     }

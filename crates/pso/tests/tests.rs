@@ -11,6 +11,7 @@ mod constrained;
 mod functions;
 mod fuzz;
 mod invariants;
+mod parallelism;
 mod problems;
 mod quality;
 mod reproducibility;
