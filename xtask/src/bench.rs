@@ -2,6 +2,8 @@
 //! throughput, the controller's overhead over the bare loop, the work saved by exact early
 //! abandon and how the cost scales with swarm size and horizon; writes `docs/PERFORMANCE.md`.
 
+mod functions;
+
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::sync::Mutex;
