@@ -94,8 +94,9 @@ pub enum Boundary {
 /// setting and every number of threads. Only [`crate::Generation::parallel`] tells which path
 /// ran.
 ///
-/// Handing the batches to the pool costs of the order of ten microseconds per generation, more
-/// when the run is started from a thread outside the pool, whose workers must then be woken.
+/// Handing a generation's batches to the pool costs from about a microsecond, when the solver
+/// already runs on a worker of the pool (inside `ThreadPool::install`), to tens of microseconds
+/// when it runs on a thread outside the pool, whose workers must be woken every generation.
 /// For a cheap fitness that hand-off can take longer than the whole generation; [`Auto`]
 /// avoids it.
 ///

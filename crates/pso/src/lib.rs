@@ -74,10 +74,11 @@
 //! or, by default, [`Parallelism::Auto`], which times every generation and runs the next one
 //! serially, without any rayon call, while a generation costs less than
 //! [`Parallelism::AUTO_THRESHOLD`] (50 µs) on one thread or the pool has a single thread, and
-//! in parallel above it. Handing a generation to the pool costs of the order of 10 µs, several
-//! times more from a thread outside the pool; for a cheap fitness (a 30-dimensional sphere, say)
-//! that is longer than the generation itself, and `Auto` saves it. A costly fitness (a
-//! closed-loop simulation per particle) takes the parallel path from generation 0 on.
+//! in parallel above it. Handing a generation to the pool costs about a microsecond from a
+//! worker of the pool and tens of microseconds from a thread outside it (the workers must be
+//! woken); for a cheap fitness (a 30-dimensional sphere, say) that can exceed the generation
+//! itself, and `Auto` saves it. A costly fitness (a closed-loop simulation per particle) takes
+//! the parallel path from generation 0 on.
 //!
 //! **The result does not depend on the choice.** Every path evaluates the configured batches
 //! (a [`Fitness::cost_batch`] sees the same batches, positions and cutoffs), each particle
