@@ -297,6 +297,14 @@ impl<'a> Checkpoints<'a> {
         self
     }
 
+    /// The swarm's state to resume from, if there is one and it matches `header`.
+    pub(crate) fn resume_state(&self, header: &CheckpointHeader) -> Option<&pso::State> {
+        self.resume
+            .as_ref()
+            .filter(|checkpoint| checkpoint.check(header).is_ok())
+            .map(|checkpoint| &checkpoint.state)
+    }
+
     pub(crate) fn into_parts(self) -> (usize, Option<TuneCheckpoint>, &'a mut CheckpointHook<'a>) {
         (self.every, self.resume, self.save)
     }

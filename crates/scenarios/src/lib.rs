@@ -116,8 +116,8 @@ pub use crate::plant::{
     PlantKind, PlantModel, PlantVisitor, StateOf, StateVector,
 };
 pub use crate::robust::{
-    Objective, RobustCost, RobustFitness, RobustSettings, RobustTuneResult, tune_robust,
-    tune_robust_with_checkpoints,
+    Objective, RobustCost, RobustFitness, RobustSettings, RobustTuneResult, SampleOrder,
+    tune_robust, tune_robust_with_checkpoints, tune_robust_with_order,
 };
 pub use crate::scenario::{ControllerConfig, Evaluator, RealizationKind, Scenario, SwitchingKind};
 pub use crate::signal::{Pulse, Signal, Sinusoid, Waveform};

@@ -5,9 +5,11 @@
 //! criterion (ISE by default) if it completed and [`DIVERGED_PENALTY`] + its partial criterion
 //! if it diverged, and the objective is the worst case, a quantile or mean + k·std.
 
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Mutex, PoisonError, RwLock};
 
-use pso::{Batch, Evaluation, Fitness, Observer};
+use pso::{Batch, Evaluation, Fitness, Generation, Observer, PsoResult, State};
 
 use crate::checkpoint::{CheckpointHeader, Checkpoints};
 use crate::controller::lockstep;
@@ -94,6 +96,25 @@ fn setting(name: &'static str, value: f64, reason: &'static str) -> ScenarioErro
     }
 }
 
+/// The order in which the samples of a candidate are simulated.
+///
+/// The order changes no cost and no tuned gain, only the work: a completed candidate's cost is
+/// the objective over its sample costs in index order, whatever order they ran in, and a
+/// candidate is abandoned only when a valid lower bound of that cost reaches its cutoff. A
+/// good order reaches the cutoff sooner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum SampleOrder {
+    /// Index order, `0 … samples − 1`.
+    Given,
+    /// The samples that cost the most for the swarm's global best first: after each
+    /// generation, [`RobustFitness::learn_order`] sorts the samples by the global best's
+    /// sample costs, largest first (ties by index). The order is fixed during a generation and
+    /// depends only on the global best, so it, and the work, do not depend on threads and are
+    /// the same after a resume from a checkpoint. Index order until a best is known.
+    WorstFirst,
+}
+
 /// The cost of one candidate, split into its parts.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobustCost {
@@ -115,7 +136,13 @@ pub struct RobustCost {
 /// monotone objective ([`Objective::monotone`]) the fitness is [`Fitness::monotone`]: the
 /// nominal run, and under [`Objective::Worst`] every sample run, get a cutoff derived from the
 /// particle's personal best, and the candidate is abandoned as soon as a lower bound of its
-/// cost reaches it. The samples run in index order, so results do not depend on threads.
+/// cost reaches it.
+///
+/// The nominal run comes first, then the samples in the current order ([`SampleOrder`]; index
+/// order unless [`RobustFitness::with_sample_order`] says otherwise). Each sample's cost is kept
+/// at its index and the objective is taken over the samples in index order, so a completed
+/// candidate costs, to the bit, the same in any order and on any number of threads; only the
+/// lower bounds of abandoned candidates depend on the order.
 #[derive(Debug)]
 pub struct RobustFitness {
     nominal: Evaluator,
@@ -124,6 +151,25 @@ pub struct RobustFitness {
     weight: f64,
     criterion: Criterion,
     periods: AtomicU64,
+    sample_order: SampleOrder,
+    /// The samples' run order, a permutation of `0 … samples − 1`; changed only by
+    /// [`RobustFitness::learn_order`].
+    order: RwLock<Vec<usize>>,
+    learning: Mutex<Learning>,
+}
+
+/// What [`SampleOrder::WorstFirst`] learns from.
+#[derive(Debug, Default)]
+struct Learning {
+    /// The bits of the position the current order was learned from.
+    from: Option<Vec<u64>>,
+    /// The sample costs of the candidates completed since the last
+    /// [`RobustFitness::learn_order`], by the bits of their position.
+    completed: HashMap<Vec<u64>, Vec<f64>>,
+}
+
+fn bits(position: &[f64]) -> Vec<u64> {
+    position.iter().map(|x| x.to_bits()).collect()
 }
 
 impl RobustFitness {
@@ -156,9 +202,10 @@ impl RobustFitness {
                 "the robust weight must be finite and >= 0",
             ));
         }
-        let samples = (0..set.samples())
+        let samples: Vec<Evaluator> = (0..set.samples())
             .map(|i| set.apply(i, scenario).evaluator())
             .collect::<Result<_, _>>()?;
+        let order = (0..samples.len()).collect();
         Ok(Self {
             nominal: scenario.evaluator()?,
             samples,
@@ -166,7 +213,77 @@ impl RobustFitness {
             weight,
             criterion,
             periods: AtomicU64::new(0),
+            sample_order: SampleOrder::Given,
+            order: RwLock::new(order),
+            learning: Mutex::new(Learning::default()),
         })
+    }
+
+    /// The fitness with the samples run in `order` (the default of [`RobustFitness::new`] is
+    /// [`SampleOrder::Given`]). Under [`SampleOrder::WorstFirst`] the fitness records the sample
+    /// costs of its completed candidates, and whoever runs the swarm calls
+    /// [`RobustFitness::learn_order`] between generations ([`tune_robust`] does).
+    #[must_use]
+    pub fn with_sample_order(mut self, order: SampleOrder) -> Self {
+        self.sample_order = order;
+        self
+    }
+
+    /// The order the samples run in now: sample indices, first run first.
+    #[must_use]
+    pub fn sample_order(&self) -> Vec<usize> {
+        self.order
+            .read()
+            .unwrap_or_else(PoisonError::into_inner)
+            .clone()
+    }
+
+    /// Under [`SampleOrder::WorstFirst`], sets the order of the next evaluations from `best`,
+    /// the swarm's global best position: its samples by decreasing cost (ties by index). The
+    /// costs are those recorded when `best` completed since the last call; if there are none
+    /// (a run resumed from a checkpoint) they are simulated here, without counting in
+    /// [`RobustFitness::simulated_periods`]. Nothing changes if `best` is the position the
+    /// order was learned from, or if its samples cannot be simulated (invalid gains). Under
+    /// [`SampleOrder::Given`], does nothing.
+    ///
+    /// Call it between generations, with no evaluation running, so every candidate of a
+    /// generation runs its samples in the same order: the order, and the work, then depend
+    /// only on the swarm's history, never on threads. Costs and tuned gains never depend on
+    /// the order.
+    pub fn learn_order(&self, best: &[f64]) {
+        if self.sample_order == SampleOrder::Given {
+            return;
+        }
+        let key = bits(best);
+        let mut learning = self.learning.lock().unwrap_or_else(PoisonError::into_inner);
+        let completed = std::mem::take(&mut learning.completed);
+        if learning.from.as_ref() == Some(&key) {
+            return;
+        }
+        let costs = match completed.get(&key) {
+            Some(costs) => costs.clone(),
+            None => match self.unrecorded_sample_costs(best) {
+                Ok(costs) => costs,
+                Err(_) => return,
+            },
+        };
+        let mut order: Vec<usize> = (0..self.samples.len()).collect();
+        let cost = |i: usize| costs.get(i).copied().unwrap_or(f64::NEG_INFINITY);
+        order.sort_by(|&a, &b| cost(b).total_cmp(&cost(a)).then(a.cmp(&b)));
+        *self.order.write().unwrap_or_else(PoisonError::into_inner) = order;
+        learning.from = Some(key);
+    }
+
+    /// Each sample's cost of `gains`, in index order, not counted in the simulated periods.
+    fn unrecorded_sample_costs(&self, gains: &[f64]) -> Result<Vec<f64>, ScenarioError> {
+        self.samples
+            .iter()
+            .map(|s| {
+                Ok(self
+                    .sample_evaluation(&self.uncounted_run(s, gains, None)?)
+                    .value())
+            })
+            .collect()
     }
 
     /// Control periods simulated so far, over all evaluations.
@@ -216,6 +333,15 @@ impl RobustFitness {
         gains: &[f64],
         limit: Option<f64>,
     ) -> Result<Run, ScenarioError> {
+        Ok(self.counted(self.uncounted_run(evaluator, gains, limit)?))
+    }
+
+    fn uncounted_run(
+        &self,
+        evaluator: &Evaluator,
+        gains: &[f64],
+        limit: Option<f64>,
+    ) -> Result<Run, ScenarioError> {
         let cutoff = self.cutoff(limit)?;
         // A lockstep of one lane, so a candidate costs, to the bit, what it costs in a batch
         // (`evaluate` differs from the lockstep by rounding).
@@ -225,7 +351,7 @@ impl RobustFitness {
             // The lockstep returns one run per controller; this is never taken.
             None => evaluator.evaluate(gains, cutoff)?,
         };
-        Ok(self.counted(run))
+        Ok(run)
     }
 
     /// `run`, its periods counted.
@@ -285,27 +411,39 @@ impl RobustFitness {
             cutoff,
             bounded,
             sample_limit,
-            costs: Vec::with_capacity(self.samples.len()),
+            costs: vec![0.0; self.samples.len()],
+            done: 0,
         })
     }
 
-    /// Adds one sample's evaluation to `candidate`; the final evaluation if the candidate is
-    /// abandoned (or `None` to go on).
-    fn step(&self, candidate: &mut Candidate, sample: Evaluation) -> Option<Evaluation> {
-        let n = self.samples.len();
+    /// Adds the evaluation of sample `index` to `candidate`; the final evaluation if the
+    /// candidate is abandoned (or `None` to go on).
+    fn step(
+        &self,
+        candidate: &mut Candidate,
+        index: usize,
+        sample: Evaluation,
+    ) -> Option<Evaluation> {
         match sample {
-            Evaluation::Complete(c) => candidate.costs.push(c),
+            Evaluation::Complete(c) => {
+                if let Some(cost) = candidate.costs.get_mut(index) {
+                    *cost = c;
+                }
+                candidate.done += 1;
+            }
+            // Sample `index` costs at least `lower_bound` (under the worst case, the only
+            // objective with sample limits, the robust term is at least that, in any order).
             Evaluation::Abandoned { lower_bound } => {
                 return Some(Evaluation::Abandoned {
                     lower_bound: candidate.nominal + self.weight * lower_bound,
                 });
             }
         }
-        if candidate.bounded && candidate.costs.len() < n {
-            // The samples not run yet cost at least 0.
-            let mut partial = candidate.costs.clone();
-            partial.resize(n, 0.0);
-            let lower_bound = candidate.nominal + self.weight * self.objective.of(&partial);
+        if candidate.bounded && candidate.done < self.samples.len() {
+            // The samples not run yet hold 0 at their index, and cost at least 0: with a
+            // monotone objective (and rounding, which is monotone too) this is a lower bound
+            // of the final cost over the same indices, whatever the order they ran in.
+            let lower_bound = candidate.nominal + self.weight * self.objective.of(&candidate.costs);
             if lower_bound >= candidate.cutoff {
                 return Some(Evaluation::Abandoned { lower_bound });
             }
@@ -313,9 +451,19 @@ impl RobustFitness {
         None
     }
 
-    /// The cost of a candidate that ran every sample.
-    fn finish(&self, candidate: &Candidate) -> Evaluation {
-        Evaluation::Complete(candidate.nominal + self.weight * self.objective.of(&candidate.costs))
+    /// The cost of a candidate at `position` that ran every sample: the objective over the
+    /// sample costs in index order (so in any run order, the same bits). Recorded for
+    /// [`RobustFitness::learn_order`] under [`SampleOrder::WorstFirst`].
+    fn finish(&self, candidate: Candidate, position: &[f64]) -> Evaluation {
+        let cost = candidate.nominal + self.weight * self.objective.of(&candidate.costs);
+        if self.sample_order == SampleOrder::WorstFirst {
+            self.learning
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner)
+                .completed
+                .insert(bits(position), candidate.costs);
+        }
+        Evaluation::Complete(cost)
     }
 }
 
@@ -326,7 +474,10 @@ struct Candidate {
     cutoff: f64,
     bounded: bool,
     sample_limit: Option<f64>,
+    /// Each sample's cost at its index; 0 for the samples not run yet.
     costs: Vec<f64>,
+    /// How many samples ran.
+    done: usize,
 }
 
 impl Fitness for RobustFitness {
@@ -348,19 +499,22 @@ impl Fitness for RobustFitness {
             Ok(candidate) => candidate,
             Err(done) => return Ok(done),
         };
-        for sample in &self.samples {
+        for index in self.sample_order() {
+            let Some(sample) = self.samples.get(index) else {
+                continue;
+            };
             let evaluation = self.sample_cost(sample, position, candidate.sample_limit)?;
-            if let Some(done) = self.step(&mut candidate, evaluation) {
+            if let Some(done) = self.step(&mut candidate, index, evaluation) {
                 return Ok(done);
             }
         }
-        Ok(self.finish(&candidate))
+        Ok(self.finish(candidate, position))
     }
 
     /// The batch in lockstep ([`crate::ClosedLoop::evaluate_lockstep`]): the nominal runs of
-    /// all particles together, then, sample by sample, the runs of the particles still in the
-    /// race. Each lane computes what it would alone, so the costs are bit-identical to
-    /// [`RobustFitness::cost_with_cutoff`].
+    /// all particles together, then, sample by sample in the current order, the runs of the
+    /// particles still in the race. Each lane computes what it would alone, so the costs are
+    /// bit-identical to [`RobustFitness::cost_with_cutoff`].
     fn cost_batch(&self, batch: Batch<'_>, results: &mut [Result<Evaluation, ScenarioError>]) {
         let positions: Vec<&[f64]> = batch.positions().collect();
         let cutoffs: Vec<f64> = batch.cutoffs().collect();
@@ -384,10 +538,13 @@ impl Fitness for RobustFitness {
                 Err(e) => set(results, slot, Err(e)),
             }
         }
-        for sample in &self.samples {
+        for index in self.sample_order() {
             if alive.is_empty() {
                 return;
             }
+            let Some(sample) = self.samples.get(index) else {
+                continue;
+            };
             let lanes: Vec<(usize, Option<f64>)> = alive
                 .iter()
                 .map(|(slot, c)| (*slot, c.sample_limit))
@@ -399,14 +556,15 @@ impl Fitness for RobustFitness {
                 let Some((_, mut candidate)) = candidates.by_ref().find(|(s, _)| *s == slot) else {
                     continue;
                 };
-                match self.step(&mut candidate, self.sample_evaluation(&run)) {
+                match self.step(&mut candidate, index, self.sample_evaluation(&run)) {
                     Some(done) => set(results, slot, Ok(done)),
                     None => alive.push((slot, candidate)),
                 }
             }
         }
-        for (slot, candidate) in &alive {
-            set(results, *slot, Ok(self.finish(candidate)));
+        for (slot, candidate) in alive {
+            let position = positions.get(slot).copied().unwrap_or_default();
+            set(results, slot, Ok(self.finish(candidate, position)));
         }
     }
 }
@@ -479,7 +637,8 @@ pub struct RobustTuneResult {
 }
 
 /// Tunes `controller`'s gains on `scenario` by the same swarm as [`crate::tune`] (same search
-/// box, settings, reproducibility), with the [`RobustFitness`] of `robust` as the cost.
+/// box, settings, reproducibility), with the [`RobustFitness`] of `robust` as the cost, its
+/// samples run worst first ([`SampleOrder::WorstFirst`]).
 ///
 /// # Errors
 /// As [`crate::tune`] and [`RobustFitness::new`].
@@ -490,11 +649,40 @@ pub fn tune_robust<O: Observer + ?Sized>(
     settings: &TuneSettings,
     observer: &mut O,
 ) -> Result<RobustTuneResult, ScenarioError> {
-    tune_robust_inner(scenario, controller, robust, settings, observer, None)
+    tune_robust_with_order(
+        scenario,
+        controller,
+        robust,
+        settings,
+        SampleOrder::WorstFirst,
+        observer,
+    )
+}
+
+/// [`tune_robust`] with the samples run in `order`. The gains, the fitness, the robust cost
+/// and the failed evaluations are bit for bit the same in every order; the simulated periods,
+/// the wall time and the abandoned evaluations (a candidate may complete in one order and be
+/// abandoned in another, both at a cost at least its cutoff) are not.
+///
+/// # Errors
+/// As [`tune_robust`].
+pub fn tune_robust_with_order<O: Observer + ?Sized>(
+    scenario: &Scenario,
+    controller: &ControllerConfig,
+    robust: &RobustSettings,
+    settings: &TuneSettings,
+    order: SampleOrder,
+    observer: &mut O,
+) -> Result<RobustTuneResult, ScenarioError> {
+    tune_robust_inner(
+        scenario, controller, robust, settings, order, observer, None,
+    )
 }
 
 /// [`tune_robust`] with checkpoints, as [`crate::tune_with_checkpoints`]: the header of each
-/// checkpoint also fingerprints `robust` (set, objective, weight).
+/// checkpoint also fingerprints `robust` (set, objective, weight). A resumed run learns its
+/// sample order from the checkpoint's global best, so it simulates what the uninterrupted run
+/// does.
 ///
 /// # Errors
 /// As [`tune_robust`] and [`crate::tune_with_checkpoints`].
@@ -512,6 +700,7 @@ pub fn tune_robust_with_checkpoints<O: Observer + ?Sized>(
         controller,
         robust,
         settings,
+        SampleOrder::WorstFirst,
         observer,
         Some((checkpoints, header)),
     )
@@ -522,6 +711,7 @@ fn tune_robust_inner<O: Observer + ?Sized>(
     controller: &ControllerConfig,
     robust: &RobustSettings,
     settings: &TuneSettings,
+    order: SampleOrder,
     observer: &mut O,
     checkpoints: Option<(Checkpoints<'_>, CheckpointHeader)>,
 ) -> Result<RobustTuneResult, ScenarioError> {
@@ -538,12 +728,24 @@ fn tune_robust_inner<O: Observer + ?Sized>(
         robust.objective,
         robust.weight,
         settings.criterion,
-    )?;
+    )?
+    .with_sample_order(order);
+    // A resumed run starts from the order the uninterrupted run had after the checkpoint.
+    if let Some(state) = checkpoints
+        .as_ref()
+        .and_then(|(checkpoints, header)| checkpoints.resume_state(header))
+        && state.best_fitness().is_finite()
+    {
+        fitness.learn_order(state.best_position());
+    }
     let tuning = swarm(
         controller.kind,
         &fitness,
         settings,
-        observer,
+        &mut Learner {
+            fitness: &fitness,
+            inner: observer,
+        },
         fitness.periods_per_evaluation(),
         &|| fitness.simulated_periods(),
         checkpoints,
@@ -554,6 +756,31 @@ fn tune_robust_inner<O: Observer + ?Sized>(
         None
     };
     Ok(RobustTuneResult { tuning, cost })
+}
+
+/// Forwards to `inner`, and after each generation lets the fitness learn its sample order
+/// from the global best (once a candidate has completed).
+struct Learner<'a, O: ?Sized> {
+    fitness: &'a RobustFitness,
+    inner: &'a mut O,
+}
+
+impl<O: Observer + ?Sized> Observer for Learner<'_, O> {
+    fn observe_init(&mut self, config: &pso::Config) {
+        self.inner.observe_init(config);
+    }
+    fn observe_generation(&mut self, generation: &Generation<'_>) {
+        if generation.best_fitness.is_finite() {
+            self.fitness.learn_order(generation.best_position);
+        }
+        self.inner.observe_generation(generation);
+    }
+    fn observe_state(&mut self, state: &State) {
+        self.inner.observe_state(state);
+    }
+    fn observe_final(&mut self, result: &PsoResult) {
+        self.inner.observe_final(result);
+    }
 }
 
 #[cfg(test)]
@@ -639,8 +866,13 @@ mod tests {
     fn lockstep_batch_is_bit_identical_to_particle_by_particle() {
         let paper = [42.02, 90.68, 0.89, 0.34, 0.0013];
         let soft = [10.0, 20.0, 0.5, 2.0, 0.005];
-        for objective in [Objective::Worst, Objective::Q95, Objective::MeanStd(1.0)] {
+        let objectives = [Objective::Worst, Objective::Q95, Objective::MeanStd(1.0)];
+        // Each objective in index order, then with the samples run last first.
+        for (objective, reversed) in objectives.iter().flat_map(|&o| [(o, false), (o, true)]) {
             let f = fitness(objective);
+            if reversed {
+                *f.order.write().unwrap() = vec![2, 1, 0];
+            }
             let full = f.breakdown(&paper).unwrap();
             // Unbounded, abandoned on the nominal run, between samples, inside a sample, a
             // sample limit of 0, and an invalid candidate (a negative gain).
@@ -666,7 +898,9 @@ mod tests {
             for ((position, cutoff), batched) in candidates.iter().zip(&results) {
                 let alone = f.cost_with_cutoff(position, *cutoff);
                 match (batched, &alone) {
-                    (Ok(b), Ok(a)) => assert_eq!(b, a, "{objective:?} {position:?} {cutoff}"),
+                    (Ok(b), Ok(a)) => {
+                        assert_eq!(b, a, "{objective:?} {reversed} {position:?} {cutoff}");
+                    }
                     (Err(b), Err(a)) => assert_eq!(b.to_string(), a.to_string()),
                     other => panic!("{objective:?}: {other:?}"),
                 }
@@ -684,9 +918,58 @@ mod tests {
     }
 
     #[test]
+    fn completed_costs_do_not_depend_on_the_order_and_the_order_is_learned() {
+        let paper = [42.02, 90.68, 0.89, 0.34, 0.0013];
+        for objective in [Objective::Worst, Objective::Q95, Objective::MeanStd(0.0)] {
+            let given = fitness(objective);
+            let full = given.breakdown(&paper).unwrap();
+            let learning = fitness(objective).with_sample_order(SampleOrder::WorstFirst);
+            assert_eq!(learning.sample_order(), [0, 1, 2]);
+            // Unrecorded: learned from simulated costs, which are not counted.
+            learning.learn_order(&paper);
+            assert_eq!(learning.simulated_periods(), 0);
+            let mut expected = vec![0, 1, 2];
+            expected.sort_by(|&a, &b| full.samples[b].total_cmp(&full.samples[a]));
+            assert_eq!(learning.sample_order(), expected);
+            assert_ne!(expected, [0, 1, 2], "the worst sample is not sample 0 here");
+            // A completed candidate costs the same bits in either order.
+            for cutoff in [f64::INFINITY, full.cost * 1.5] {
+                assert_eq!(
+                    learning.cost_with_cutoff(&paper, cutoff).unwrap(),
+                    Evaluation::Complete(full.cost)
+                );
+            }
+            // Below the cost: abandoned with a valid lower bound, or completed at the cost.
+            let cutoff = full.nominal + 0.5 * full.robust;
+            for f in [&given, &learning] {
+                match f.cost_with_cutoff(&paper, cutoff).unwrap() {
+                    Evaluation::Abandoned { lower_bound } => {
+                        assert!(lower_bound >= cutoff && lower_bound <= full.cost);
+                    }
+                    Evaluation::Complete(c) => assert_eq!(c, full.cost, "{objective:?}"),
+                }
+            }
+            // The worst sample first: under the worst case its sample limit stops it.
+            if objective == Objective::Worst {
+                assert!(matches!(
+                    learning.cost_with_cutoff(&paper, cutoff).unwrap(),
+                    Evaluation::Abandoned { .. }
+                ));
+            }
+        }
+        // Given never learns.
+        let given = fitness(Objective::Worst);
+        given.learn_order(&paper);
+        assert_eq!(given.sample_order(), [0, 1, 2]);
+    }
+
+    #[test]
     fn robust_tuning_is_the_same_with_lockstep_batches() {
-        let mut scenario = Scenario::paper();
-        scenario.simulation.horizon = 0.5;
+        let scenario = {
+            let mut s = Scenario::paper();
+            s.simulation.horizon = 0.5;
+            s
+        };
         let robust = RobustSettings {
             set: UncertaintySet::new(3, 5)
                 .unwrap()
@@ -701,8 +984,8 @@ mod tests {
             ..TuneSettings::default()
         };
         let controller = ControllerConfig::paper();
-        let batched = tune_robust(&scenario, &controller, &robust, &settings, &mut ()).unwrap();
-        scenario.controller = ControllerConfig {
+        let mut upper = scenario.clone();
+        upper.controller = ControllerConfig {
             gains: controller
                 .kind
                 .search_bounds()
@@ -711,28 +994,38 @@ mod tests {
                 .collect(),
             ..controller.clone()
         };
-        let f = RobustFitness::new(
-            &scenario,
-            &robust.set,
-            robust.objective,
-            robust.weight,
-            settings.criterion,
-        )
-        .unwrap();
-        let alone = run_swarm(
-            controller.kind,
-            &PerParticle(&f),
-            &settings,
-            &mut (),
-            f.periods_per_evaluation(),
-            || f.simulated_periods(),
-        )
-        .unwrap();
-        assert!(batched.tuning.abandoned > 0);
-        assert_eq!(batched.tuning.gains, alone.gains);
-        assert_eq!(batched.tuning.fitness, alone.fitness);
-        assert_eq!(batched.tuning.abandoned, alone.abandoned);
-        assert_eq!(batched.tuning.failed, alone.failed);
-        assert_eq!(batched.tuning.simulated_periods, alone.simulated_periods);
+        for order in [SampleOrder::Given, SampleOrder::WorstFirst] {
+            let batched =
+                tune_robust_with_order(&scenario, &controller, &robust, &settings, order, &mut ())
+                    .unwrap();
+            let f = RobustFitness::new(
+                &upper,
+                &robust.set,
+                robust.objective,
+                robust.weight,
+                settings.criterion,
+            )
+            .unwrap()
+            .with_sample_order(order);
+            let mut learner = Learner {
+                fitness: &f,
+                inner: &mut (),
+            };
+            let alone = run_swarm(
+                controller.kind,
+                &PerParticle(&f),
+                &settings,
+                &mut learner,
+                f.periods_per_evaluation(),
+                || f.simulated_periods(),
+            )
+            .unwrap();
+            assert!(batched.tuning.abandoned > 0);
+            assert_eq!(batched.tuning.gains, alone.gains);
+            assert_eq!(batched.tuning.fitness, alone.fitness);
+            assert_eq!(batched.tuning.abandoned, alone.abandoned);
+            assert_eq!(batched.tuning.failed, alone.failed);
+            assert_eq!(batched.tuning.simulated_periods, alone.simulated_periods);
+        }
     }
 }

@@ -18,6 +18,7 @@ mod lockstep;
 mod paper;
 mod plants;
 mod properties;
+mod robust_order;
 mod robustness;
 mod tuning;
 mod uncertainty;

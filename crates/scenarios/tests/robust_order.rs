@@ -1,0 +1,132 @@
+//! Robust tuning with the samples run worst first ([`SampleOrder::WorstFirst`]) tunes, bit for
+//! bit, the gains and fitness of the index order on one and two threads, and, under the worst
+//! case, simulates fewer periods.
+
+use scenarios::{
+    Objective, RobustSettings, RobustTuneResult, SampleOrder, Scenario, TuneSettings,
+    UncertaintySet, tune_robust, tune_robust_with_order,
+};
+
+/// The shipped set file.
+const ROBUST_TOML: &str = include_str!("../scenarios/robust.toml");
+
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+}
+
+/// `scenarios/robust.toml` cut to a short horizon (fast in debug mode), its set cut to
+/// `samples`.
+fn short(samples: usize) -> (Scenario, UncertaintySet) {
+    let mut scenario = Scenario::from_toml_str(ROBUST_TOML, "robust.toml").unwrap();
+    scenario.simulation.horizon = 0.5;
+    let set = scenario
+        .uncertainty_set
+        .clone()
+        .unwrap()
+        .with_samples(samples)
+        .unwrap();
+    (scenario, set)
+}
+
+fn tune(
+    scenario: &Scenario,
+    robust: &RobustSettings,
+    order: SampleOrder,
+    threads: usize,
+) -> RobustTuneResult {
+    let settings = TuneSettings {
+        particles: 6,
+        generations: 8,
+        batch_size: 3,
+        ..TuneSettings::default()
+    };
+    pool(threads)
+        .install(|| {
+            tune_robust_with_order(
+                scenario,
+                &scenario.controller,
+                robust,
+                &settings,
+                order,
+                &mut (),
+            )
+        })
+        .unwrap()
+}
+
+#[test]
+fn worst_first_tunes_the_same_gains_with_fewer_periods_on_any_thread_count() {
+    let (scenario, set) = short(6);
+    for objective in [Objective::Worst, Objective::MeanStd(0.0)] {
+        let robust = RobustSettings {
+            set: set.clone(),
+            objective,
+            weight: 1.0,
+        };
+        let given = tune(&scenario, &robust, SampleOrder::Given, 1);
+        for threads in [1, 2] {
+            let ordered = tune(&scenario, &robust, SampleOrder::WorstFirst, threads);
+            assert_eq!(ordered.tuning.gains, given.tuning.gains, "{objective:?}");
+            assert_eq!(
+                ordered.tuning.fitness.to_bits(),
+                given.tuning.fitness.to_bits(),
+                "{objective:?}"
+            );
+            assert_eq!(ordered.cost, given.cost);
+            assert_eq!(ordered.tuning.failed, given.tuning.failed);
+            assert_eq!(ordered.tuning.evaluations, given.tuning.evaluations);
+            // Under the worst case each sample run stops at (cutoff − nominal)/weight, so
+            // the sample that costs the most first stops a hopeless candidate soonest. (Under
+            // the mean, bounds are checked between samples only, and this short run gains
+            // nothing.)
+            assert!(
+                objective != Objective::Worst
+                    || ordered.tuning.simulated_periods < given.tuning.simulated_periods,
+                "{objective:?}: ordered {} periods, given {}",
+                ordered.tuning.simulated_periods,
+                given.tuning.simulated_periods
+            );
+            // The order is fixed per generation and learned from the global best only, so
+            // even the work does not depend on threads.
+            let again = tune(&scenario, &robust, SampleOrder::WorstFirst, 3 - threads);
+            assert_eq!(
+                again.tuning.simulated_periods,
+                ordered.tuning.simulated_periods
+            );
+            assert_eq!(again.tuning.abandoned, ordered.tuning.abandoned);
+        }
+        let given_two = tune(&scenario, &robust, SampleOrder::Given, 2);
+        assert_eq!(given_two.tuning.gains, given.tuning.gains);
+        assert_eq!(
+            given_two.tuning.simulated_periods,
+            given.tuning.simulated_periods
+        );
+    }
+}
+
+#[test]
+fn tune_robust_runs_worst_first() {
+    let (scenario, set) = short(4);
+    let robust = RobustSettings {
+        set,
+        objective: Objective::Worst,
+        weight: 1.0,
+    };
+    let settings = TuneSettings {
+        particles: 6,
+        generations: 8,
+        batch_size: 3,
+        ..TuneSettings::default()
+    };
+    let default =
+        tune_robust(&scenario, &scenario.controller, &robust, &settings, &mut ()).unwrap();
+    let ordered = tune(&scenario, &robust, SampleOrder::WorstFirst, 1);
+    assert_eq!(default.cost, ordered.cost);
+    assert_eq!(
+        default.tuning.simulated_periods,
+        ordered.tuning.simulated_periods
+    );
+}
