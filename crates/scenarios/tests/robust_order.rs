@@ -2,9 +2,12 @@
 //! bit, the gains and fitness of the index order on one and two threads, and, under the worst
 //! case, simulates fewer periods.
 
+use std::num::NonZeroUsize;
+
 use scenarios::{
-    Objective, RobustSettings, RobustTuneResult, SampleOrder, Scenario, TuneSettings,
-    UncertaintySet, tune_robust, tune_robust_with_order,
+    Checkpoints, Objective, RobustSettings, RobustTuneResult, SampleOrder, Scenario,
+    TuneCheckpoint, TuneSettings, UncertaintySet, tune_robust, tune_robust_with_checkpoints,
+    tune_robust_with_order,
 };
 
 /// The shipped set file.
@@ -129,4 +132,61 @@ fn tune_robust_runs_worst_first() {
         default.tuning.simulated_periods,
         ordered.tuning.simulated_periods
     );
+}
+
+#[test]
+fn a_resumed_worst_first_tuning_does_the_work_of_the_uninterrupted_one() {
+    let (scenario, set) = short(6);
+    let robust = RobustSettings {
+        set,
+        objective: Objective::Worst,
+        weight: 1.0,
+    };
+    let settings = TuneSettings {
+        particles: 6,
+        generations: 8,
+        batch_size: 3,
+        ..TuneSettings::default()
+    };
+    let controller = &scenario.controller;
+    let full = tune_robust(&scenario, controller, &robust, &settings, &mut ()).unwrap();
+    let mut saved = Vec::new();
+    let mut keep = |c: &TuneCheckpoint| {
+        saved.push(c.clone());
+        Ok(())
+    };
+    tune_robust_with_checkpoints(
+        &scenario,
+        controller,
+        &robust,
+        &settings,
+        &mut (),
+        Checkpoints::new(NonZeroUsize::MIN, &mut keep),
+    )
+    .unwrap();
+    assert_eq!(saved.len(), settings.generations + 1);
+    for checkpoint in &saved {
+        let mut ignore = |_: &TuneCheckpoint| Ok(());
+        let resumed = tune_robust_with_checkpoints(
+            &scenario,
+            controller,
+            &robust,
+            &settings,
+            &mut (),
+            Checkpoints::new(NonZeroUsize::MIN, &mut ignore).resume_from(checkpoint.clone()),
+        )
+        .unwrap();
+        let generation = checkpoint.generation();
+        assert_eq!(resumed.tuning.gains, full.tuning.gains, "{generation}");
+        assert_eq!(resumed.cost, full.cost, "{generation}");
+        // The order after the checkpoint is learned from its global best: the same work.
+        assert_eq!(
+            resumed.tuning.simulated_periods, full.tuning.simulated_periods,
+            "resumed after generation {generation}"
+        );
+        assert_eq!(
+            resumed.tuning.abandoned, full.tuning.abandoned,
+            "{generation}"
+        );
+    }
 }
