@@ -1,7 +1,7 @@
-//! The vector kernel: its AVX-512/AVX2 build (whatever this CPU has), its portable build and
-//! the scalar lockstep give the same runs bit for bit, for ISMC-RRCF and PID batches of any
-//! size, with and without the actuator and sensor stages, early abandon and divergence; and
-//! a tuning gives the same gains on every path.
+//! The vector kernel: its builds for this CPU's instruction sets (AVX-512 and AVX2 where the
+//! CPU has them), its portable build and the scalar lockstep give the same runs bit for bit,
+//! for ISMC-RRCF and PID batches of any size, with and without the actuator and sensor
+//! stages, early abandon and divergence; and a tuning gives the same gains on every path.
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -16,19 +16,27 @@ fn bits(runs: &[Run]) -> String {
     format!("{runs:?}")
 }
 
-/// The runs of `gains` on `scenario` by each path: scalar, portable, this CPU's.
+/// Scalar, portable, AVX2 and AVX-512 (each where the CPU has it, else the portable build).
+const PATHS: [SimdPath; 4] = [
+    SimdPath::Scalar,
+    SimdPath::Portable,
+    SimdPath::Force(InstructionSet::Avx2),
+    SimdPath::Force(InstructionSet::Avx512),
+];
+
+/// The runs of `gains` on `scenario` by each path of [`PATHS`].
 fn runs_by_path(
     scenario: &Scenario,
     gains: &[Vec<f64>],
     cutoffs: &[Option<Cutoff>],
-) -> [(SimdPath, Vec<Run>); 3] {
-    [SimdPath::Scalar, SimdPath::Portable, SimdPath::Auto].map(|path| {
+) -> [(SimdPath, Vec<Run>); 4] {
+    PATHS.map(|path| {
         let evaluator = scenario.evaluator().unwrap().with_simd(path);
         let mut controllers: Vec<AnyController> = gains
             .iter()
             .map(|g| evaluator.controller(g).unwrap())
             .collect();
-        let expected = InstructionSet::of(path);
+        let expected = InstructionSet::of(path, gains.len());
         assert_eq!(
             evaluator.closed_loop().vector_path(&controllers, cutoffs),
             expected,
@@ -105,7 +113,7 @@ fn with_controller(scenario: &Scenario, config: ControllerConfig) -> Scenario {
 #[test]
 fn ismc_rrcf_batches_of_every_size_are_bit_identical_on_every_path() {
     for (name, scenario) in settings() {
-        for (n, seed) in [(1, 1), (3, 2), (4, 3), (5, 4), (9, 5), (13, 6)] {
+        for (n, seed) in [(1, 1), (3, 2), (5, 4), (9, 5), (16, 6), (33, 7)] {
             let mut gains = draws(ControllerKind::IsmcRrcf, n, seed);
             gains[0] = vec![42.02, 90.68, 0.89, 0.34, 0.0013];
             let config = ControllerConfig::new(ControllerKind::IsmcRrcf, gains[0].clone());
@@ -180,9 +188,9 @@ fn pid_batches_with_diverging_lanes_are_bit_identical_on_every_path() {
 }
 
 #[test]
-fn batches_without_a_vector_form_run_on_the_scalar_lockstep() {
+fn batches_without_a_vector_form_or_too_small_for_auto_run_on_the_scalar_lockstep() {
     let scenario = short(Scenario::paper(), 1.0);
-    let evaluator: Evaluator = scenario.evaluator().unwrap();
+    let evaluator: Evaluator = scenario.evaluator().unwrap().with_simd(SimdPath::Portable);
     let model = scenario.model().unwrap();
     let ismc = ControllerConfig::new(
         ControllerKind::IsmcRrcf,
@@ -190,23 +198,30 @@ fn batches_without_a_vector_form_run_on_the_scalar_lockstep() {
     );
     let pid = ControllerConfig::new(ControllerKind::Pid, vec![200.0, 200.0, 0.0]);
     let pi = ControllerConfig::new(ControllerKind::PiRrcf, vec![8.6, 8669.0]);
+    let vector_path = |controllers: &[AnyController], cutoffs: &[Option<Cutoff>]| {
+        evaluator.closed_loop().vector_path(controllers, cutoffs)
+    };
     let mixed = [ismc.build(model).unwrap(), pid.build(model).unwrap()];
-    assert_eq!(evaluator.closed_loop().vector_path(&mixed, &[]), None);
-    assert_eq!(
-        evaluator
-            .closed_loop()
-            .vector_path(&[pi.build(model).unwrap()], &[]),
-        None
-    );
+    assert_eq!(vector_path(&mixed, &[]), None);
+    assert_eq!(vector_path(&[pi.build(model).unwrap()], &[]), None);
     let two = [
         Some(Cutoff::new(Criterion::Ise, 1.0).unwrap()),
         Some(Cutoff::new(Criterion::Iae, 1.0).unwrap()),
     ];
     let both = [ismc.build(model).unwrap(), ismc.build(model).unwrap()];
-    assert_eq!(evaluator.closed_loop().vector_path(&both, &two), None);
+    assert_eq!(vector_path(&both, &two), None);
     assert_eq!(
-        evaluator.closed_loop().vector_path(&both, &two[..1]),
-        Some(InstructionSet::detect())
+        vector_path(&both, &two[..1]),
+        Some(InstructionSet::Portable)
+    );
+    // Auto: a whole block of the preferred instruction set or more, else the scalar lockstep.
+    let auto = evaluator.clone().with_simd(SimdPath::Auto);
+    let block = InstructionSet::preferred().lanes();
+    let lanes = |n: usize| vec![ismc.build(model).unwrap(); n];
+    assert_eq!(auto.closed_loop().vector_path(&lanes(block - 1), &[]), None);
+    assert_eq!(
+        auto.closed_loop().vector_path(&lanes(block), &[]),
+        Some(InstructionSet::preferred())
     );
 }
 
@@ -220,7 +235,7 @@ fn a_tuning_finds_the_same_gains_on_every_path() {
         batch_size: 6,
         ..TuneSettings::default()
     };
-    let results = [SimdPath::Scalar, SimdPath::Portable, SimdPath::Auto].map(|path| {
+    let results = PATHS.map(|path| {
         let evaluator = scenario.evaluator().unwrap().with_simd(path);
         let fitness = TuningFitness::new(evaluator, settings.criterion);
         let result = scenarios::run_swarm(
@@ -238,6 +253,7 @@ fn a_tuning_finds_the_same_gains_on_every_path() {
             result.evaluations,
         )
     });
-    assert_eq!(results[1], results[0], "portable against scalar");
-    assert_eq!(results[2], results[0], "this CPU against scalar");
+    for (path, result) in PATHS.iter().zip(&results) {
+        assert_eq!(result, &results[0], "{path:?} against the scalar lockstep");
+    }
 }

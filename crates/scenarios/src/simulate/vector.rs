@@ -1,24 +1,28 @@
-//! The closed loop's vector kernel: a batch of IPMC simulations in lanes of `B` f64, so the
-//! CPU's vector units (AVX2: 4 lanes, AVX-512: 8) run the lanes' arithmetic side by side.
+//! The closed loop's vector kernel: a batch of IPMC simulations by blocks of lanes (16 with
+//! AVX-512, 8 with AVX2 or the portable build), so the CPU's vector units run the lanes'
+//! arithmetic side by side.
 //!
 //! [`lockstep`](super::lockstep) overlaps the lanes' dependency chains, but its arithmetic is
 //! scalar. Here every quantity of the loop is stored by blocks of `B` lanes
 //! (`Vec<[f64; B]>`), and every step — the plant's table evaluation
-//! ([`ipmc_plant::Plant::output_and_gain_lanes`]), the four RK4 stages, the sensor and the
-//! actuator, the controller's law with its s^{p/q} ([`ismc::OddPower::apply_lanes`]) and the
-//! metrics — is written as the same scalar operation on each lane of a block, in the same
-//! order as the scalar kernel, without fused multiply-adds. The kernel is compiled once per
-//! instruction set and chosen at run time with `pulp` (`pulp::Arch`: x86-64-v4, x86-64-v3, or
-//! the portable baseline build), so the compiler vectorizes the blocks for the CPU at hand.
-//! IEEE arithmetic lane by lane gives the same bits whatever the vector width: a run's
-//! trajectory depends only on its configuration, never on the instruction set, the lane
-//! count or the thread count (`tests/vector.rs` holds every path to the scalar kernel bit
-//! for bit).
+//! ([`ipmc_plant::Plant::output_and_gain_lanes`], [`ipmc_plant::Plant::gain_lanes`], with
+//! its coefficients gathered), the four RK4 stages (kept in registers, block by block), the
+//! sensor and the actuator, the controller's law with its s^{p/q}
+//! ([`ismc::OddPower::apply_lanes`]) and the metrics — is written as the same scalar operation
+//! on each lane of a block, in the same order as the scalar kernel, without fused
+//! multiply-adds. The kernel is compiled once per instruction set and chosen at run time with
+//! `pulp` (`pulp::Arch`: x86-64-v4, x86-64-v3, or the portable baseline build); everything
+//! under `pulp::WithSimd::with_simd` is inlined, so the compiler vectorizes the blocks for
+//! the instruction set chosen. IEEE arithmetic lane by lane gives the same bits whatever the
+//! vector width: a run's trajectory depends only on its configuration, never on the
+//! instruction set, the block size or the thread count (`tests/vector.rs` holds every path to
+//! the scalar kernel bit for bit).
 //!
 //! A lane that finishes (abandoned, diverged) leaves at once: the last live lane moves into its
 //! place and the freed slot becomes a copy of lane 0, so the live lanes stay packed at the
 //! front and a block of only copies is no longer computed. Finishing costs a mask test per
-//! block and period, nothing per lane.
+//! block and period. But a block costs the same however few of its lanes live, which is why
+//! [`SimdPath::Auto`] sends only batches of a whole block or more here.
 //!
 //! Which batches run here: the IPMC's [`TruePlant`] with an ISMC-RRCF (fixed boundary layer)
 //! or PID controller on every lane, all lanes sharing the controller's options. Anything else
@@ -33,30 +37,36 @@
 use super::{Accumulator, ClosedLoop, Cutoff, Divergence, ONSET_WINDOW, Outcome, Run, diverged};
 use crate::{AnyController, IsmcRrcf, Pid, Signal, TruePlant};
 
-/// Which kernel runs a batch of simulations in lockstep.
+/// Which kernel runs a batch of simulations in lockstep. Every choice gives the same bits;
+/// it chooses the speed only.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[non_exhaustive]
 pub enum SimdPath {
-    /// The vector kernel built for this CPU's best instruction set ([`InstructionSet::detect`])
-    /// where the batch has a vector form, else the scalar lockstep.
+    /// The vector kernel where it is measured faster: for a batch of at least one whole
+    /// block ([`InstructionSet::lanes`]) of [`InstructionSet::preferred`]; smaller batches
+    /// (the paper's tuning runs batches of 5) run on the scalar lockstep, whose cost falls
+    /// with every lane that finishes, where a block's does not (`docs/PERFORMANCE.md`).
     #[default]
     Auto,
     /// The vector kernel's portable build (the baseline instruction set, as on a CPU without
-    /// AVX2), for testing: bit-identical to [`SimdPath::Auto`].
+    /// AVX2) for every batch with a vector form.
     Portable,
-    /// The scalar lockstep for every batch: bit-identical to the others.
+    /// The vector kernel built for this instruction set (the portable build if the CPU lacks
+    /// it) for every batch with a vector form, for measuring one against another.
+    Force(InstructionSet),
+    /// The scalar lockstep for every batch.
     Scalar,
 }
 
-/// The instruction set a vector kernel runs with, and its lanes per block.
+/// The instruction set a vector kernel is built for, and its lanes per block.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum InstructionSet {
-    /// x86-64-v4 (AVX-512): blocks of 8 lanes.
+    /// x86-64-v4 (AVX-512): blocks of 16 lanes, two 8-wide vectors.
     Avx512,
-    /// x86-64-v3 (AVX2, FMA — the kernel uses no FMA): blocks of 4 lanes.
+    /// x86-64-v3 (AVX2; the kernel uses no FMA): blocks of 8 lanes, two 4-wide vectors.
     Avx2,
-    /// The portable build for the target's baseline: blocks of 4 lanes.
+    /// The portable build for the target's baseline (SSE2 on x86-64): blocks of 8 lanes.
     Portable,
 }
 
@@ -75,13 +85,44 @@ impl InstructionSet {
         Self::Portable
     }
 
-    /// The instruction set [`SimdPath`] `path` runs with, `None` for [`SimdPath::Scalar`].
+    /// What [`SimdPath::Auto`] uses: AVX-512 where the CPU has it, else the portable build
+    /// (on the machine this was measured on, the AVX2 build's gathers made it slower than the
+    /// portable build's scalar loads).
     #[must_use]
-    pub fn of(path: SimdPath) -> Option<Self> {
+    pub fn preferred() -> Self {
+        if Self::Avx512.is_supported() {
+            Self::Avx512
+        } else {
+            Self::Portable
+        }
+    }
+
+    /// The instruction set a batch of `lanes` runs with on `path`, `None` for the scalar
+    /// lockstep.
+    #[must_use]
+    pub fn of(path: SimdPath, lanes: usize) -> Option<Self> {
         match path {
-            SimdPath::Auto => Some(Self::detect()),
+            SimdPath::Auto => {
+                let preferred = Self::preferred();
+                (lanes >= preferred.lanes()).then_some(preferred)
+            }
             SimdPath::Portable => Some(Self::Portable),
+            SimdPath::Force(isa) => Some(if isa.is_supported() {
+                isa
+            } else {
+                Self::Portable
+            }),
             SimdPath::Scalar => None,
+        }
+    }
+
+    /// Whether this CPU runs it.
+    #[must_use]
+    pub fn is_supported(self) -> bool {
+        match (self, Self::detect()) {
+            (Self::Portable, _) | (Self::Avx2 | Self::Avx512, Self::Avx512) => true,
+            (Self::Avx2, Self::Avx2) => true,
+            _ => false,
         }
     }
 
@@ -99,8 +140,8 @@ impl InstructionSet {
     #[must_use]
     pub fn lanes(self) -> usize {
         match self {
-            Self::Avx512 => 8,
-            Self::Avx2 | Self::Portable => 4,
+            Self::Avx512 => 16,
+            Self::Avx2 | Self::Portable => 8,
         }
     }
 }
@@ -114,7 +155,7 @@ pub(crate) fn lockstep<R: Signal, D: Signal>(
     controllers: &mut [AnyController],
     cutoffs: &[Option<Cutoff>],
 ) -> Option<Vec<Run>> {
-    let isa = InstructionSet::of(closed_loop.simd)?;
+    let isa = InstructionSet::of(closed_loop.simd, controllers.len())?;
     match Batch::of(controllers)? {
         Batch::IsmcRrcf(mut c) => dispatch(isa, closed_loop, &mut c, cutoffs),
         Batch::Pid(mut c) => dispatch(isa, closed_loop, &mut c, cutoffs),
@@ -170,7 +211,7 @@ impl<R: Signal, D: Signal> ClosedLoop<R, D, TruePlant> {
         controllers: &[AnyController],
         cutoffs: &[Option<Cutoff>],
     ) -> Option<InstructionSet> {
-        let isa = InstructionSet::of(self.simd)?;
+        let isa = InstructionSet::of(self.simd, controllers.len())?;
         shared_criterion(cutoffs)?;
         Batch::of(controllers)?.has_lanes().then_some(isa)
     }
@@ -205,16 +246,16 @@ pub(crate) fn dispatch<R: Signal, D: Signal, L: VectorLaw>(
     Some(match isa {
         #[cfg(target_arch = "x86_64")]
         InstructionSet::Avx512 => match pulp::Arch::new() {
-            pulp::Arch::V4(simd) => pulp::Simd::vectorize(simd, kernel!(8)),
-            _ => kernel!(4).run(),
+            pulp::Arch::V4(simd) => pulp::Simd::vectorize(simd, kernel!(16)),
+            _ => kernel!(8).run(),
         },
         #[cfg(target_arch = "x86_64")]
         InstructionSet::Avx2 => match pulp::Arch::new() {
-            pulp::Arch::V3(simd) => pulp::Simd::vectorize(simd, kernel!(4)),
-            pulp::Arch::V4(simd) => pulp::Simd::vectorize(simd, kernel!(4)),
-            _ => kernel!(4).run(),
+            pulp::Arch::V3(simd) => pulp::Simd::vectorize(simd, kernel!(8)),
+            pulp::Arch::V4(simd) => pulp::Simd::vectorize(simd, kernel!(8)),
+            _ => kernel!(8).run(),
         },
-        _ => kernel!(4).run(),
+        _ => kernel!(8).run(),
     })
 }
 
@@ -356,10 +397,6 @@ struct Loop<const B: usize> {
     command: Blocks<B>,
     /// K(x_k), shared by the output and the first stage.
     gain: Blocks<B>,
-    k1: Blocks<B>,
-    k2: Blocks<B>,
-    k3: Blocks<B>,
-    stage: Blocks<B>,
     /// The cutoff of each lane (+∞: none).
     limit: Blocks<B>,
     e2: Blocks<B>,
@@ -386,10 +423,6 @@ impl<const B: usize> Loop<B> {
             &mut self.y,
             &mut self.command,
             &mut self.gain,
-            &mut self.k1,
-            &mut self.k2,
-            &mut self.k3,
-            &mut self.stage,
             &mut self.limit,
             &mut self.e2,
             &mut self.abs_e,
@@ -452,10 +485,6 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
         y: zeros(),
         command: zeros(),
         gain: zeros(),
-        k1: zeros(),
-        k2: zeros(),
-        k3: zeros(),
-        stage: zeros(),
         limit: blocks::<B>((0..n).map(|j| {
             cutoffs
                 .get(j)
@@ -658,20 +687,59 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
                 break 'periods;
             }
             let t_end = t0 + h;
-            let blocks = lp.blocks();
+            // Block by block, the four stages in registers; a lane whose stage state leaves
+            // the domain keeps that state (the first such stage's) and is ended after the
+            // sweep, as the scalar kernel ends it at that stage.
             let mut outside = false;
-            for b in 0..blocks {
+            for b in 0..lp.blocks() {
                 let (x, u) = (lp.x[b], lp.u[b]);
-                let gain = if j > 0 {
+                let g1 = if j > 0 {
                     plant.gain_lanes(&x)
                 } else {
                     lp.gain[b]
                 };
-                let k1: [f64; B] = core::array::from_fn(|i| gain[i] * (a * u[i] - x[i]) + d1);
-                let stage: [f64; B] = core::array::from_fn(|i| x[i] + half * k1[i]);
-                outside |= !in_domain(&stage);
-                lp.k1[b] = k1;
-                lp.stage[b] = stage;
+                let mut k1 = [0.0; B];
+                let mut s1 = [0.0; B];
+                for i in 0..B {
+                    k1[i] = g1[i] * (a * u[i] - x[i]) + d1;
+                    s1[i] = x[i] + half * k1[i];
+                }
+                let g2 = plant.gain_lanes(&s1);
+                let mut k2 = [0.0; B];
+                let mut s2 = [0.0; B];
+                for i in 0..B {
+                    k2[i] = g2[i] * (a * u[i] - s1[i]) + d2;
+                    s2[i] = x[i] + half * k2[i];
+                }
+                let g3 = plant.gain_lanes(&s2);
+                let mut k3 = [0.0; B];
+                let mut s3 = [0.0; B];
+                for i in 0..B {
+                    k3[i] = g3[i] * (a * u[i] - s2[i]) + d2;
+                    s3[i] = x[i] + h * k3[i];
+                }
+                let g4 = plant.gain_lanes(&s3);
+                let mut next = [0.0; B];
+                let mut any = false;
+                for i in 0..B {
+                    let k4 = g4[i] * (a * u[i] - s3[i]) + d4;
+                    next[i] = x[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4);
+                    // The first stage state outside the domain, if any.
+                    let (o1, o2, o3) = (!inside(s1[i]), !inside(s2[i]), !inside(s3[i]));
+                    let o4 = !inside(next[i]);
+                    any |= o1 | o2 | o3 | o4;
+                    next[i] = if o1 {
+                        s1[i]
+                    } else if o2 {
+                        s2[i]
+                    } else if o3 {
+                        s3[i]
+                    } else {
+                        next[i]
+                    };
+                }
+                outside |= any;
+                lp.x[b] = next;
             }
             if outside {
                 retire_outside::<B, L>(
@@ -683,74 +751,6 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
                     t_end,
                     k + 1,
                 );
-            }
-            let mut outside = false;
-            for b in 0..lp.blocks() {
-                let (x, u, at) = (lp.x[b], lp.u[b], lp.stage[b]);
-                let gain = plant.gain_lanes(&at);
-                let k2: [f64; B] = core::array::from_fn(|i| gain[i] * (a * u[i] - at[i]) + d2);
-                let stage: [f64; B] = core::array::from_fn(|i| x[i] + half * k2[i]);
-                outside |= !in_domain(&stage);
-                lp.k2[b] = k2;
-                lp.stage[b] = stage;
-            }
-            if outside {
-                retire_outside::<B, L>(
-                    &cl.plant,
-                    &mut lp,
-                    &mut law,
-                    &mut finish,
-                    &repad,
-                    t_end,
-                    k + 1,
-                );
-            }
-            let mut outside = false;
-            for b in 0..lp.blocks() {
-                let (x, u, at) = (lp.x[b], lp.u[b], lp.stage[b]);
-                let gain = plant.gain_lanes(&at);
-                let k3: [f64; B] = core::array::from_fn(|i| gain[i] * (a * u[i] - at[i]) + d2);
-                let stage: [f64; B] = core::array::from_fn(|i| x[i] + h * k3[i]);
-                outside |= !in_domain(&stage);
-                lp.k3[b] = k3;
-                lp.stage[b] = stage;
-            }
-            if outside {
-                retire_outside::<B, L>(
-                    &cl.plant,
-                    &mut lp,
-                    &mut law,
-                    &mut finish,
-                    &repad,
-                    t_end,
-                    k + 1,
-                );
-            }
-            let mut outside = false;
-            for b in 0..lp.blocks() {
-                let (x, u, at) = (lp.x[b], lp.u[b], lp.stage[b]);
-                let (k1, k2, k3) = (lp.k1[b], lp.k2[b], lp.k3[b]);
-                let gain = plant.gain_lanes(&at);
-                let next: [f64; B] = core::array::from_fn(|i| {
-                    let k4 = gain[i] * (a * u[i] - at[i]) + d4;
-                    x[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4)
-                });
-                outside |= !in_domain(&next);
-                lp.stage[b] = next;
-            }
-            if outside {
-                retire_outside::<B, L>(
-                    &cl.plant,
-                    &mut lp,
-                    &mut law,
-                    &mut finish,
-                    &repad,
-                    t_end,
-                    k + 1,
-                );
-            }
-            for b in 0..lp.blocks() {
-                lp.x[b] = lp.stage[b];
             }
             if lp.live == 0 {
                 break 'periods;
@@ -795,14 +795,10 @@ fn limits<const B: usize, R, D>(
     (lower, upper)
 }
 
-/// Whether every lane of a block lies in the IPMC's domain: finite and x ≥ 0.
+/// Whether x lies in the IPMC's domain: finite and x ≥ 0 ([`TruePlant`]'s `in_domain`).
 #[inline(always)]
-fn in_domain<const B: usize>(x: &[f64; B]) -> bool {
-    let mut inside = true;
-    for i in 0..B {
-        inside &= (0.0..=f64::MAX).contains(&x[i]);
-    }
-    inside
+fn inside(x: f64) -> bool {
+    (0.0..=f64::MAX).contains(&x)
 }
 
 /// The partial sums of `criterion` of block `b`.
@@ -816,7 +812,8 @@ fn partial_of<const B: usize>(lp: &Loop<B>, b: usize, criterion: crate::Criterio
     }
 }
 
-/// Ends, as diverged at `t`, every live lane whose stage state left the domain.
+/// Ends, as diverged at `t`, every live lane whose state (the stage state that left the
+/// domain) is outside it.
 #[inline(never)]
 #[cold]
 fn retire_outside<const B: usize, L: VectorLaw>(
@@ -830,8 +827,8 @@ fn retire_outside<const B: usize, L: VectorLaw>(
 ) {
     let mut j = 0;
     while j < lp.live {
-        let x = lp.stage[j / B][j % B];
-        if (0.0..=f64::MAX).contains(&x) {
+        let x = lp.x[j / B][j % B];
+        if inside(x) {
             j += 1;
         } else {
             let reason = crate::ContinuousPlant::domain_error(plant, &x);
