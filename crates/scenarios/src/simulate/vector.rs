@@ -119,11 +119,12 @@ impl InstructionSet {
     /// Whether this CPU runs it.
     #[must_use]
     pub fn is_supported(self) -> bool {
-        match (self, Self::detect()) {
-            (Self::Portable, _) | (Self::Avx2 | Self::Avx512, Self::Avx512) => true,
-            (Self::Avx2, Self::Avx2) => true,
-            _ => false,
-        }
+        matches!(
+            (self, Self::detect()),
+            (Self::Portable, _)
+                | (Self::Avx2 | Self::Avx512, Self::Avx512)
+                | (Self::Avx2, Self::Avx2)
+        )
     }
 
     /// Its name, as the benches print it.
