@@ -3,6 +3,8 @@
 //! abandon and how the cost scales with swarm size and horizon; writes `docs/PERFORMANCE.md`.
 
 mod functions;
+mod kernels;
+mod robust;
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -12,8 +14,9 @@ use std::time::Instant;
 use pso::{Batch, Evaluation, Fitness};
 
 use scenarios::{
-    Action, AnyController, ClosedLoop, ControllerConfig, ControllerKind, Divergence, Observation,
-    Scenario, ScenarioError, TuneResult, TuneSettings, TuningFitness, Waveform, tune,
+    Action, AnyController, ClosedLoop, ControllerConfig, ControllerKind, Divergence,
+    InstructionSet, Observation, SampleOrder, Scenario, ScenarioError, SimdPath, TuneResult,
+    TuneSettings, TuningFitness, Waveform, tune,
 };
 
 use crate::Error;
@@ -63,6 +66,12 @@ const SCALING_ROUNDS: usize = 5;
 
 /// Rounds of the ns-per-period measurement (about 10 ms each); the fastest is reported.
 const NS_ROUNDS: usize = 25;
+
+/// Rounds of the ns-per-period table by lanes and kernel, interleaved; the fastest is kept.
+const KERNEL_ROUNDS: usize = 9;
+
+/// Rounds of each benchmark-function run (about 5 ms each).
+const FUNCTION_ROUNDS: usize = 15;
 
 /// One full tuning in a pool of `threads`.
 fn timed_tune(
@@ -398,9 +407,21 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         lane_floor.push((lanes, ns));
     }
 
+    progress("ns per control period by lanes and kernel (one thread) ...");
+    let kernel_list = kernels::kernels();
+    let mut kernel_ns = vec![vec![f64::INFINITY; kernel_list.len()]; kernels::LANES.len()];
+    for _ in 0..KERNEL_ROUNDS {
+        for (row, &lanes) in kernel_ns.iter_mut().zip(&kernels::LANES) {
+            for (cell, (_, path)) in row.iter_mut().zip(&kernel_list) {
+                *cell = cell.min(kernels::ns_per_period(&scenario, &one.gains, lanes, *path)?);
+            }
+        }
+    }
+
     progress(&format!(
-        "batch sizes, 20 particles x 20 generations, {threads} threads ..."
+        "batch sizes by kernel, 20 particles x 20 generations, {threads} threads ..."
     ));
+    let vector = SimdPath::Force(InstructionSet::preferred());
     let mut batch_rows = Vec::new();
     for batch_size in [1, 2, 4, 5, 10, 20] {
         let settings = TuneSettings {
@@ -408,13 +429,30 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             batch_size,
             ..paper
         };
-        let mut wall = f64::INFINITY;
+        let mut walls = [f64::INFINITY; 2];
         for _ in 0..2 {
-            let r = timed_tune(&scenario, ControllerKind::IsmcRrcf, &settings, threads)?;
-            wall = wall.min(r.wall_seconds);
+            for (wall, path) in walls.iter_mut().zip([SimdPath::Scalar, vector]) {
+                let r = kernels::tune_on(&scenario, &settings, path, threads)?;
+                *wall = wall.min(r.wall_seconds);
+            }
         }
-        batch_rows.push((batch_size, wall));
+        batch_rows.push((batch_size, walls));
     }
+
+    progress(&format!(
+        "robust tuning, 20 x 200 over {} samples, worst case: samples worst first on 1 and {threads} threads, in their given order on {threads} ...",
+        robust::SAMPLES
+    ));
+    let robust_one = robust::robust_tune(SampleOrder::WorstFirst, 1)?;
+    let robust_two = robust::robust_tune(SampleOrder::WorstFirst, threads)?;
+    let robust_given = robust::robust_tune(SampleOrder::Given, threads)?;
+    let robust_identical = [&robust_two, &robust_given].iter().all(|r| {
+        r.result.gains == robust_one.result.gains
+            && r.result.fitness.to_bits() == robust_one.result.fitness.to_bits()
+    });
+
+    progress("benchmark functions, 30 x 500, 1 and 2 threads ...");
+    let function_rows = functions::benchmark_functions(FUNCTION_ROUNDS)?;
 
     progress("scaling with swarm size and horizon ...");
     let mut swarm_rows = Vec::new();
@@ -519,13 +557,58 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             .join(", ")
     ));
     lines.push(format!(
-        "batch size, 20 particles × 20 generations on {threads} threads (s): {}",
+        "instruction set: {} detected, {} preferred by the vector kernel",
+        InstructionSet::detect().name(),
+        InstructionSet::preferred().name()
+    ));
+    for (lanes, row) in kernels::LANES.iter().zip(&kernel_ns) {
+        lines.push(format!(
+            "  ns/period, ISMC-RRCF, {lanes:2} lanes: {}",
+            kernel_list
+                .iter()
+                .zip(row)
+                .map(|((name, _), ns)| format!("{name} {ns:.1}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    lines.push(format!(
+        "batch size, 20 particles × 20 generations on {threads} threads (s, scalar lockstep / vector): {}",
         batch_rows
             .iter()
-            .map(|(batch, wall)| format!("{batch}: {wall:.2}"))
+            .map(|(batch, [scalar, vector])| format!("{batch}: {scalar:.2} / {vector:.2}"))
             .collect::<Vec<_>>()
             .join(", ")
     ));
+    for (label, run) in [
+        ("worst first, 1 thread", &robust_one),
+        ("worst first, 2 threads", &robust_two),
+        ("given order, 2 threads", &robust_given),
+    ] {
+        lines.push(format!(
+            "robust tuning 20 × 200 × {} samples, {label}: {:.1} s{}, {} periods",
+            robust::SAMPLES,
+            run.result.wall_seconds,
+            run.cpu.map_or_else(String::new, |c| format!(" (CPU {c:.1} s)")),
+            run.result.simulated_periods
+        ));
+    }
+    lines.push(format!(
+        "robust tuned gains {:?}, fitness {:.6e}, {} on every run",
+        robust_one.result.gains,
+        robust_one.result.fitness,
+        if robust_identical {
+            "bit-identical"
+        } else {
+            "DIFFERENT"
+        }
+    ));
+    for row in &function_rows {
+        lines.push(format!(
+            "  {} 30 × 500, {} thread(s), {}: best {:.2} ms, median {:.2} ms",
+            row.function, row.threads, row.setting, row.best_ms, row.median_ms
+        ));
+    }
     for row in swarm_rows.iter().chain(&horizon_rows) {
         lines.push(format!(
             "  scaling {:32} {:6} sims {:11} periods {:7.2} s {:6.1} ns/period",
@@ -553,6 +636,11 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             horizon_rows: &horizon_rows,
             lane_floor: &lane_floor,
             batch_rows: &batch_rows,
+            kernel_list: &kernel_list,
+            kernel_ns: &kernel_ns,
+            robust: [&robust_one, &robust_two, &robust_given],
+            robust_identical,
+            function_rows: &function_rows,
         });
         crate::output::write_bytes(&path, text.as_bytes())?;
         Some(path)
@@ -577,8 +665,16 @@ struct Document<'a> {
     horizon_rows: &'a [Row],
     /// (lanes, floor ns/period).
     lane_floor: &'a [(usize, f64)],
-    /// (batch size, best wall seconds of the short tuning).
-    batch_rows: &'a [(usize, f64)],
+    /// (batch size, best wall seconds of the short tuning on the scalar lockstep and on the
+    /// vector kernel).
+    batch_rows: &'a [(usize, [f64; 2])],
+    kernel_list: &'a [(&'static str, SimdPath)],
+    /// ns/period by `kernels::LANES` (rows) and `kernel_list` (columns).
+    kernel_ns: &'a [Vec<f64>],
+    /// Robust tunings: worst first on 1 and 2 threads, given order on 2.
+    robust: [&'a robust::RobustRun; 3],
+    robust_identical: bool,
+    function_rows: &'a [functions::FunctionTiming],
 }
 
 fn document(d: &Document<'_>) -> String {
@@ -609,9 +705,67 @@ fn document(d: &Document<'_>) -> String {
         d.load_before.as_deref().unwrap_or("unknown"),
         d.load_after.as_deref().unwrap_or("unknown"),
     );
+    let best_vector_ns = d
+        .kernel_ns
+        .iter()
+        .flat_map(|row| row.iter().skip(1))
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    let scalar_ns_16 = d
+        .kernel_ns
+        .iter()
+        .zip(kernels::LANES)
+        .find(|(_, lanes)| *lanes == 16)
+        .and_then(|(row, _)| row.first().copied())
+        .unwrap_or(f64::NAN);
+    let [robust_one, robust_two, robust_given] = d.robust;
+    let sphere = |threads: usize| {
+        d.function_rows
+            .iter()
+            .find(|r| r.function == "sphere-30" && r.threads == threads && r.setting.starts_with("default"))
+            .map_or(f64::NAN, |r| r.best_ms)
+    };
+    let robust_cpu = |r: &robust::RobustRun| {
+        r.cpu.map_or_else(String::new, |c| {
+            format!(" (CPU {c:.1} s: {:.2} cores busy)", c / r.result.wall_seconds)
+        })
+    };
     let _ = writeln!(
         s,
-        "## Targets\n\n\
+        "Instruction set: **{}** detected; the vector kernel prefers **{}** (`scenarios::InstructionSet::preferred`).\n\n\
+         ## Targets of the speed work (issue 16)\n\n\
+         | Figure | Measured | Target | |\n|---|---|---|---|\n\
+         | The paper's nominal tuning, 20 × 200, {threads} threads | {:.2} s{} | ≤ 1.5 s (stretch ≤ 0.5 s) | {} |\n\
+         | Robust ISMC-RRCF tuning, 20 × 200 over {} samples (worst case), {threads} threads | {:.1} s{} | ≤ 20 s | {} |\n\
+         | The same, 1 thread | {:.1} s{} | | |\n\
+         | The same, samples in their given order, {threads} threads | {:.1} s{} | (the race's gain: {:.2}×) | |\n\
+         | Robust tuned gains, worst first on 1 and {threads} threads and given order | {} | bit-identical | {} |\n\
+         | ns/period, ISMC-RRCF, amortized over full vectors (best vector kernel and lane count below) | {best_vector_ns:.1} (scalar lockstep at 16 lanes: {scalar_ns_16:.1}) | ≤ 12 | {} |\n\
+         | sphere-30, 30 × 500, default settings, 1 / 2 threads | {:.2} / {:.2} ms | ≤ 2 ms | {} |\n",
+        InstructionSet::detect().name(),
+        InstructionSet::preferred().name(),
+        two.wall_seconds,
+        cpu_note(d.two),
+        verdict(two.wall_seconds <= 1.5),
+        robust::SAMPLES,
+        robust_two.result.wall_seconds,
+        robust_cpu(robust_two),
+        verdict(robust_two.result.wall_seconds <= 20.0),
+        robust_one.result.wall_seconds,
+        robust_cpu(robust_one),
+        robust_given.result.wall_seconds,
+        robust_cpu(robust_given),
+        robust_given.result.wall_seconds / robust_two.result.wall_seconds,
+        if d.robust_identical { "bit-identical" } else { "different" },
+        verdict(d.robust_identical),
+        verdict(best_vector_ns <= 12.0),
+        sphere(1),
+        sphere(2),
+        verdict(sphere(1) <= 2.0 && sphere(2) <= 2.0),
+    );
+    let _ = writeln!(
+        s,
+        "## Earlier targets\n\n\
          | Figure | Measured | Target | |\n|---|---|---|---|\n\
          | Full tuning, ISMC-RRCF 20 × 200 ({} simulations of 50 s), {threads} threads | {:.2} s{} | ≤ 5 s | {} |\n\
          | Full tuning, 1 thread (`scenarios::run_swarm`, recording each batch's work) | {:.2} s{} | | |\n\
@@ -698,15 +852,90 @@ fn document(d: &Document<'_>) -> String {
     }
     let _ = writeln!(
         s,
+        "\n## Kernels, lanes and instruction sets\n\n\
+         ns per control period and lane, ISMC-RRCF with the tuned gains on the paper's 50-s run, \
+         one lockstep of that many lanes on one thread, best of {KERNEL_ROUNDS} interleaved rounds. \
+         The scalar lockstep computes lane by lane; the vector kernel (`scenarios::SimdPath`) \
+         computes blocks of {} lanes ({}) or {} (AVX2 and the portable build), and every kernel \
+         gives the same bits (`crates/scenarios/tests/vector.rs`). A block costs the same \
+         however few of its lanes are live.\n",
+        InstructionSet::Avx512.lanes(),
+        InstructionSet::Avx512.name(),
+        InstructionSet::Portable.lanes(),
+    );
+    let mut header = String::from("| Lanes |");
+    let mut rule = String::from("|---|");
+    for (name, _) in d.kernel_list {
+        let _ = write!(header, " {name} |");
+        rule.push_str("---|");
+    }
+    let _ = writeln!(s, "{header}\n{rule}");
+    for (lanes, row) in kernels::LANES.iter().zip(d.kernel_ns) {
+        let cells: String = row.iter().map(|ns| format!(" {ns:.1} |")).collect();
+        let _ = writeln!(s, "| {lanes} |{cells}");
+    }
+    let _ = writeln!(
+        s,
         "\nThe batch size of the tuning (`TuneSettings::batch_size`, the lanes of each \
          lockstep), on a tenth of the paper's run (20 particles × 20 generations, early abandon \
-         on) and {threads} threads, best of two. Small batches overlap little; large ones leave \
-         fewer batches to spread over the threads. The result does not depend on it.\n\n\
-         | Batch size | Wall [s] |\n|---|---|"
+         on) and {threads} threads, best of two, on the scalar lockstep and on the vector kernel \
+         ({}, forced with `SimdPath::Force`). Early abandon empties the lanes of a batch one by \
+         one, which the scalar lockstep turns into saved work and a vector block does not, so \
+         `SimdPath::Auto` keeps batches smaller than a block on the scalar lockstep. The result \
+         does not depend on either choice.\n\n\
+         | Batch size | Scalar lockstep [s] | Vector kernel [s] |\n|---|---|---|",
+        InstructionSet::preferred().name()
     );
-    for (batch, wall) in d.batch_rows {
-        let _ = writeln!(s, "| {batch} | {wall:.2} |");
+    for (batch, [scalar, vector]) in d.batch_rows {
+        let _ = writeln!(s, "| {batch} | {scalar:.2} | {vector:.2} |");
     }
+    let _ = writeln!(
+        s,
+        "\n## The optimizer on cheap functions\n\n\
+         30 particles × 500 generations of the 30-dimensional sphere and Rastrigin functions \
+         (`xtask/src/bench/functions.rs`), each run inside a rayon pool of 1 or 2 threads, \
+         best and median of {FUNCTION_ROUNDS} interleaved rounds. The default \
+         (`pso::Parallelism::Auto`) evaluates a generation cheaper than \
+         `Parallelism::AUTO_THRESHOLD` on the calling thread; the old default handed every \
+         generation's batches of 4 to the pool. Both give bit-identical runs.\n\n\
+         | Function | Threads | Setting | Best [ms] | Median [ms] |\n|---|---|---|---|---|"
+    );
+    for r in d.function_rows {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.2} | {:.2} |",
+            r.function, r.threads, r.setting, r.best_ms, r.median_ms
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n## Robust tuning\n\n\
+         ISMC-RRCF, 20 × 200 (SPEC §5's budget), worst case over {} samples of \
+         `crates/scenarios/scenarios/robust.toml`'s set, weight 1: cost = nominal ISE + the \
+         worst sample's. Samples raced worst first (the default, `SampleOrder::WorstFirst`: \
+         the order the global best's sample costs give, fixed per generation) abandon a \
+         candidate sooner than in their given order; the tuned gains are bit-identical.\n\n\
+         | Order, threads | Wall [s] | CPU [s] | Periods simulated |\n|---|---|---|---|",
+        robust::SAMPLES
+    );
+    for (label, r) in [
+        ("worst first, 1", robust_one),
+        (&format!("worst first, {threads}")[..], robust_two),
+        (&format!("given, {threads}")[..], robust_given),
+    ] {
+        let _ = writeln!(
+            s,
+            "| {label} | {:.1} | {} | {} |",
+            r.result.wall_seconds,
+            r.cpu.map_or_else(|| "—".to_owned(), |c| format!("{c:.1}")),
+            r.result.simulated_periods
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nRobust tuned gains {:?}, fitness {:.6e}.",
+        robust_one.result.gains, robust_one.result.fitness
+    );
     let _ = writeln!(
         s,
         "\n## The tuned gains\n\n\
@@ -751,6 +980,29 @@ chains, which start from y, overlap better.\n\
 (the same u to an ulp).\n\
 - **Exact early abandon.** Each particle's personal best is its cutoff; the tuned gains are \
 bit-identical with and without.\n\
+- **The vector kernel** (`crates/scenarios/src/simulate/vector.rs`, issue 16): the loop by \
+blocks of lanes, each step the scalar step lane by lane in the same order (no FMA), inlined \
+under `pulp`'s run-time dispatch so the compiler vectorizes it for AVX-512 or AVX2 (the \
+`unsafe` stays in `pulp`). What stayed, each measured with throwaway examples on this machine \
+(best of 9): the dispatch through `pulp::WithSimd` (a closure given to `vectorize` was not \
+inlined and ran as scalar code), one gather per coefficient with provably in-range indices, \
+only K(x) in the RK4 stages (half the table work), the four stages in registers block by \
+block, and blocks of 16 lanes with AVX-512 (about 35 ns per lane-period at 16 and 32 lanes, \
+against about 50 for blocks of 8 and for the scalar lockstep). What did not pay: copying each \
+lane's interval row instead of gathering (slower), the AVX2 build against the portable one \
+(slower here, its gathers), and the kernel for the tuner's batches: early abandon empties a \
+batch lane by lane, and a block costs the same until its last lane ends, so `SimdPath::Auto` \
+keeps batches smaller than a block on the scalar lockstep (the batch table above). The \
+remaining cost per lane-period is the gathers (a quarter of the profile) and the table and \
+odd-power arithmetic; the targets of ≤ 12 ns and ≤ 1.5 s need the loop's arithmetic to shrink, \
+not only to widen.\n\
+- **Robust races** (`crates/scenarios/src/robust.rs`): the samples of a robust candidate run \
+worst first, in the order the global best's sample costs give (fixed per generation, so it \
+does not depend on the threads), each sample's cost kept at its index so that a completed \
+candidate costs the same bits in any order.\n\
+- **Serial generations for cheap fitness** (`crates/pso/src/solver.rs`, `Parallelism::Auto`): \
+a generation measured below the hand-off threshold runs on the calling thread with no rayon \
+call; the same batches either way.\n\
 - **Tried and dropped.** A structure-of-arrays lockstep (one vector per quantity, zipped \
 iterators): more instructions than the per-lane structs (callgrind). Inlined polynomial \
 `exp`/`ln` for the closed form: slower than libm (this file at commit eb78e43); the table \

@@ -7,12 +7,6 @@
 //! Both settings give bit-identical runs: only the wall time differs. Each run is one
 //! `Pso::minimize` inside `ThreadPool::install`, so the solver runs on a worker of the pool.
 
-// Until the bench report prints the table, nothing in the binary calls it.
-#![allow(
-    dead_code,
-    reason = "benchmark_functions is wired into the bench report separately"
-)]
-
 use std::f64::consts::PI;
 use std::time::Instant;
 

@@ -1,0 +1,84 @@
+//! The closed-loop kernels side by side: ns per control period of ISMC-RRCF by lanes in one
+//! lockstep and by kernel (the scalar lockstep, the vector kernel's portable, AVX2 and
+//! AVX-512 builds), and the paper's tuning (a tenth of it) by batch size and kernel.
+
+use std::time::Instant;
+
+use scenarios::{
+    AnyController, ControllerConfig, ControllerKind, InstructionSet, Scenario, SimdPath,
+    TuneResult, TuneSettings, TuningFitness,
+};
+
+use crate::Error;
+
+/// Lanes of one lockstep measured.
+pub(crate) const LANES: [usize; 5] = [5, 10, 16, 20, 32];
+
+/// The kernels measured: a label and the path (a build the CPU lacks is skipped).
+pub(crate) fn kernels() -> Vec<(&'static str, SimdPath)> {
+    let mut kernels = vec![
+        ("scalar lockstep", SimdPath::Scalar),
+        ("vector, portable", SimdPath::Portable),
+    ];
+    for isa in [InstructionSet::Avx2, InstructionSet::Avx512] {
+        if isa.is_supported() {
+            kernels.push((isa.name(), SimdPath::Force(isa)));
+        }
+    }
+    kernels
+}
+
+/// ns per control period (per lane) of `lanes` ISMC-RRCF simulations of the paper's run with
+/// `gains` in one lockstep on `path`, one thread, best of `rounds` (interleaved over the
+/// kernels by the caller).
+pub(crate) fn ns_per_period(
+    scenario: &Scenario,
+    gains: &[f64],
+    lanes: usize,
+    path: SimdPath,
+) -> Result<f64, Error> {
+    let mut sc = scenario.clone();
+    sc.controller = ControllerConfig::new(ControllerKind::IsmcRrcf, gains.to_vec());
+    let evaluator = sc
+        .evaluator()
+        .map_err(|e| Error::run("paper scenario", e))?
+        .with_simd(path);
+    let mut controllers: Vec<AnyController> = (0..lanes)
+        .map(|_| evaluator.controller(gains))
+        .collect::<Result<_, _>>()
+        .map_err(|e| Error::run("ismc-rrcf", e))?;
+    let periods = (evaluator.closed_loop().periods() * lanes) as f64;
+    let start = Instant::now();
+    let runs = evaluator.evaluate_lockstep(&mut controllers, &[]);
+    std::hint::black_box(runs);
+    Ok(start.elapsed().as_secs_f64() * 1e9 / periods)
+}
+
+/// The ISMC-RRCF tuning of `scenario` with `settings` on `path`, in a pool of `threads`.
+pub(crate) fn tune_on(
+    scenario: &Scenario,
+    settings: &TuneSettings,
+    path: SimdPath,
+    threads: usize,
+) -> Result<TuneResult, Error> {
+    let kind = ControllerKind::IsmcRrcf;
+    let mut sc = scenario.clone();
+    sc.controller =
+        ControllerConfig::new(kind, kind.search_bounds().iter().map(|b| b.upper).collect());
+    let evaluator = sc
+        .evaluator()
+        .map_err(|e| Error::run("paper scenario", e))?
+        .with_simd(path);
+    let fitness = TuningFitness::new(evaluator, settings.criterion);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::run("rayon pool", e))?;
+    let full = sc.simulation.periods().unwrap_or(0) as u64;
+    pool.install(|| {
+        scenarios::run_swarm(kind, &fitness, settings, &mut (), full, || {
+            fitness.simulated_periods()
+        })
+    })
+    .map_err(|e| Error::run("tune ismc-rrcf", e))
+}
