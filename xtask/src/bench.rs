@@ -136,12 +136,7 @@ struct Balance {
 /// returns the result and the two-thread balance bound.
 fn counted_tune(scenario: &Scenario, settings: &TuneSettings) -> Result<(Timed, Balance), Error> {
     let kind = ControllerKind::IsmcRrcf;
-    let mut sc = scenario.clone();
-    sc.controller =
-        ControllerConfig::new(kind, kind.search_bounds().iter().map(|b| b.upper).collect());
-    let evaluator = sc
-        .evaluator()
-        .map_err(|e| Error::run("paper scenario", e))?;
+    let (sc, evaluator) = kernels::tuning_evaluator(scenario)?;
     let fitness = Counted {
         inner: TuningFitness::new(evaluator, settings.criterion),
         batches: Mutex::new(Vec::new()),
@@ -589,7 +584,8 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             "robust tuning 20 × 200 × {} samples, {label}: {:.1} s{}, {} periods",
             robust::SAMPLES,
             run.result.wall_seconds,
-            run.cpu.map_or_else(String::new, |c| format!(" (CPU {c:.1} s)")),
+            run.cpu
+                .map_or_else(String::new, |c| format!(" (CPU {c:.1} s)")),
             run.result.simulated_periods
         ));
     }
@@ -722,12 +718,19 @@ fn document(d: &Document<'_>) -> String {
     let sphere = |threads: usize| {
         d.function_rows
             .iter()
-            .find(|r| r.function == "sphere-30" && r.threads == threads && r.setting.starts_with("default"))
+            .find(|r| {
+                r.function == "sphere-30"
+                    && r.threads == threads
+                    && r.setting.starts_with("default")
+            })
             .map_or(f64::NAN, |r| r.best_ms)
     };
     let robust_cpu = |r: &robust::RobustRun| {
         r.cpu.map_or_else(String::new, |c| {
-            format!(" (CPU {c:.1} s: {:.2} cores busy)", c / r.result.wall_seconds)
+            format!(
+                " (CPU {c:.1} s: {:.2} cores busy)",
+                c / r.result.wall_seconds
+            )
         })
     };
     let _ = writeln!(
@@ -756,7 +759,11 @@ fn document(d: &Document<'_>) -> String {
         robust_given.result.wall_seconds,
         robust_cpu(robust_given),
         robust_given.result.wall_seconds / robust_two.result.wall_seconds,
-        if d.robust_identical { "bit-identical" } else { "different" },
+        if d.robust_identical {
+            "bit-identical"
+        } else {
+            "different"
+        },
         verdict(d.robust_identical),
         verdict(best_vector_ns <= 12.0),
         sphere(1),

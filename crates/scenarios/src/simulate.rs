@@ -475,6 +475,19 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
     }
 }
 
+/// The runs of a lockstep by caller slot; a slot that never ran (not possible, but typed so)
+/// gets an empty completed run.
+fn collect_runs(runs: Vec<Option<Run>>, ts: f64) -> Vec<Run> {
+    runs.into_iter()
+        .map(|run| {
+            run.unwrap_or_else(|| Run {
+                outcome: Outcome::Completed,
+                metrics: Accumulator::new(&[]).finish(ts),
+            })
+        })
+        .collect()
+}
+
 fn diverged(t: f64, reason: Divergence) -> Outcome {
     Outcome::Diverged { t, reason }
 }

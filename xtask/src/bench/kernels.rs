@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use scenarios::{
-    AnyController, ControllerConfig, ControllerKind, InstructionSet, Scenario, SimdPath,
+    AnyController, ControllerConfig, ControllerKind, Evaluator, InstructionSet, Scenario, SimdPath,
     TuneResult, TuneSettings, TuningFitness,
 };
 
@@ -62,14 +62,8 @@ pub(crate) fn tune_on(
     threads: usize,
 ) -> Result<TuneResult, Error> {
     let kind = ControllerKind::IsmcRrcf;
-    let mut sc = scenario.clone();
-    sc.controller =
-        ControllerConfig::new(kind, kind.search_bounds().iter().map(|b| b.upper).collect());
-    let evaluator = sc
-        .evaluator()
-        .map_err(|e| Error::run("paper scenario", e))?
-        .with_simd(path);
-    let fitness = TuningFitness::new(evaluator, settings.criterion);
+    let (sc, evaluator) = tuning_evaluator(scenario)?;
+    let fitness = TuningFitness::new(evaluator.with_simd(path), settings.criterion);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -81,4 +75,17 @@ pub(crate) fn tune_on(
         })
     })
     .map_err(|e| Error::run("tune ismc-rrcf", e))
+}
+
+/// `scenario` with ISMC-RRCF at its box's upper corner (any gains inside the box validate its
+/// options; the swarm supplies its own) and its evaluator, as `scenarios::tune` builds them.
+pub(crate) fn tuning_evaluator(scenario: &Scenario) -> Result<(Scenario, Evaluator), Error> {
+    let kind = ControllerKind::IsmcRrcf;
+    let mut sc = scenario.clone();
+    sc.controller =
+        ControllerConfig::new(kind, kind.search_bounds().iter().map(|b| b.upper).collect());
+    let evaluator = sc
+        .evaluator()
+        .map_err(|e| Error::run("paper scenario", e))?;
+    Ok((sc, evaluator))
 }

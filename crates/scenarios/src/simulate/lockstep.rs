@@ -16,7 +16,9 @@
 //! A structure-of-arrays layout (one `Vec<f64>` per quantity, zipped iterators) was measured
 //! and dropped: 11 % more instructions than these per-lane structs (callgrind, floor loop).
 
-use super::{Accumulator, ClosedLoop, Cutoff, Divergence, Outcome, Run, Sample, diverged};
+use super::{
+    Accumulator, ClosedLoop, Cutoff, Divergence, Outcome, Run, Sample, collect_runs, diverged,
+};
 
 use crate::{ContinuousPlant, Controller, Observation, Signal, StateVector};
 
@@ -265,14 +267,7 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
         for lane in lanes {
             finish(lane, Outcome::Completed);
         }
-        runs.into_iter()
-            .map(|run| {
-                run.unwrap_or_else(|| Run {
-                    outcome: Outcome::Completed,
-                    metrics: Accumulator::new(&[]).finish(ts),
-                })
-            })
-            .collect()
+        collect_runs(runs, ts)
     }
 }
 

@@ -34,7 +34,9 @@
     reason = "lane loops index several arrays at once; the indexed form is what vectorizes"
 )]
 
-use super::{Accumulator, ClosedLoop, Cutoff, Divergence, ONSET_WINDOW, Outcome, Run, diverged};
+use super::{
+    Accumulator, ClosedLoop, Cutoff, Divergence, ONSET_WINDOW, Outcome, Run, collect_runs, diverged,
+};
 use crate::{AnyController, IsmcRrcf, Pid, Signal, TruePlant};
 
 /// Which kernel runs a batch of simulations in lockstep. Every choice gives the same bits;
@@ -771,14 +773,7 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
         }
         lp.live -= 1;
     }
-    runs.into_iter()
-        .map(|run| {
-            run.unwrap_or_else(|| Run {
-                outcome: Outcome::Completed,
-                metrics: Accumulator::new(&[]).finish(ts),
-            })
-        })
-        .collect()
+    collect_runs(runs, ts)
 }
 
 /// The actuator's limits for each lane of a block, given u_{k−1}.
