@@ -3,8 +3,8 @@
 //! and in their given order.
 
 use scenarios::{
-    ControllerConfig, ControllerKind, Objective, RobustSettings, SampleOrder, Scenario,
-    TuneResult, TuneSettings, tune_robust_with_order,
+    ControllerConfig, ControllerKind, Objective, RobustSettings, SampleOrder, Scenario, TuneResult,
+    TuneSettings, tune_robust_with_order,
 };
 
 use crate::Error;
