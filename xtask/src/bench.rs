@@ -736,7 +736,7 @@ fn document(d: &Document<'_>) -> String {
     let _ = writeln!(
         s,
         "Instruction set: **{}** detected; the vector kernel prefers **{}** (`scenarios::InstructionSet::preferred`).\n\n\
-         ## Targets of the speed work (issue 16)\n\n\
+         ## Targets of the speed work: vector lanes, the robust race, cheap fitness\n\n\
          | Figure | Measured | Target | |\n|---|---|---|---|\n\
          | The paper's nominal tuning, 20 × 200, {threads} threads | {:.2} s{} | ≤ 1.5 s (stretch ≤ 0.5 s) | {} |\n\
          | Robust ISMC-RRCF tuning, 20 × 200 over {} samples (worst case), {threads} threads | {:.1} s{} | ≤ 20 s | {} |\n\
@@ -987,7 +987,7 @@ chains, which start from y, overlap better.\n\
 (the same u to an ulp).\n\
 - **Exact early abandon.** Each particle's personal best is its cutoff; the tuned gains are \
 bit-identical with and without.\n\
-- **The vector kernel** (`crates/scenarios/src/simulate/vector.rs`, issue 16): the loop by \
+- **The vector kernel** (`crates/scenarios/src/simulate/vector.rs`): the loop by \
 blocks of lanes, each step the scalar step lane by lane in the same order (no FMA), inlined \
 under `pulp`'s run-time dispatch so the compiler vectorizes it for AVX-512 or AVX2 (the \
 `unsafe` stays in `pulp`). What stayed, each measured with throwaway examples on this machine \
