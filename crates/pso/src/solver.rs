@@ -208,6 +208,40 @@ fn worth_parallel(cost: Duration) -> bool {
     cost >= Parallelism::AUTO_THRESHOLD && rayon::current_num_threads() > 1
 }
 
+/// `work` on every batch of `$lanes` (a `Lanes`), the slices cut into batches by `$mut` and
+/// `$shared` (`chunks_mut`/`chunks` on the calling thread, their `par_` forms in the pool).
+macro_rules! for_each_batch {
+    ($lanes:expr, $work:expr, $mut:ident, $shared:ident) => {{
+        let lanes = $lanes;
+        let (n, l) = (lanes.batch, lanes.batch * lanes.dimension);
+        lanes
+            .positions
+            .$mut(l)
+            .zip(lanes.velocities.$mut(l))
+            .zip(lanes.best_positions.$shared(l))
+            .zip(lanes.rngs.$mut(n))
+            .zip(lanes.cutoffs.$shared(n))
+            .zip(lanes.results.$mut(n))
+            .zip(lanes.constraints.$mut(n * lanes.stride))
+            .for_each(
+                |(
+                    (((((positions, velocities), best_positions), rngs), cutoffs), results),
+                    constraints,
+                )| {
+                    $work(Lane {
+                        positions,
+                        velocities,
+                        best_positions,
+                        rngs,
+                        cutoffs,
+                        results,
+                        constraints,
+                    });
+                },
+            );
+    }};
+}
+
 impl<'a, E: Send> Lanes<'a, E> {
     /// Number of batches.
     fn batches(&self) -> usize {
@@ -267,60 +301,12 @@ impl<'a, E: Send> Lanes<'a, E> {
 
     /// Every batch on the calling thread, in order.
     fn serial(self, work: &impl Fn(Lane<'_, E>)) {
-        let (n, l) = (self.batch, self.batch * self.dimension);
-        self.positions
-            .chunks_mut(l)
-            .zip(self.velocities.chunks_mut(l))
-            .zip(self.best_positions.chunks(l))
-            .zip(self.rngs.chunks_mut(n))
-            .zip(self.cutoffs.chunks(n))
-            .zip(self.results.chunks_mut(n))
-            .zip(self.constraints.chunks_mut(n * self.stride))
-            .for_each(
-                |(
-                    (((((positions, velocities), best_positions), rngs), cutoffs), results),
-                    constraints,
-                )| {
-                    work(Lane {
-                        positions,
-                        velocities,
-                        best_positions,
-                        rngs,
-                        cutoffs,
-                        results,
-                        constraints,
-                    });
-                },
-            );
+        for_each_batch!(self, work, chunks_mut, chunks);
     }
 
     /// The batches handed to the current rayon pool.
     fn parallel(self, work: &(impl Fn(Lane<'_, E>) + Sync)) {
-        let (n, l) = (self.batch, self.batch * self.dimension);
-        self.positions
-            .par_chunks_mut(l)
-            .zip(self.velocities.par_chunks_mut(l))
-            .zip(self.best_positions.par_chunks(l))
-            .zip(self.rngs.par_chunks_mut(n))
-            .zip(self.cutoffs.par_chunks(n))
-            .zip(self.results.par_chunks_mut(n))
-            .zip(self.constraints.par_chunks_mut(n * self.stride))
-            .for_each(
-                |(
-                    (((((positions, velocities), best_positions), rngs), cutoffs), results),
-                    constraints,
-                )| {
-                    work(Lane {
-                        positions,
-                        velocities,
-                        best_positions,
-                        rngs,
-                        cutoffs,
-                        results,
-                        constraints,
-                    });
-                },
-            );
+        for_each_batch!(self, work, par_chunks_mut, par_chunks);
     }
 
     /// [`Parallelism::Auto`]: serial while the last generation's cost `last` is below the
