@@ -626,19 +626,29 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
             } else {
                 command
             };
+            // Local copies: the blocks live in separate vectors the compiler cannot prove
+            // apart, and with stores through them the loop would not vectorize.
+            let (mut overshoot, mut e2s, mut abs_es) = (lp.overshoot[b], lp.e2[b], lp.abs_e[b]);
+            let (mut t_abs_es, mut t_e2s) = (lp.t_abs_e[b], lp.t_e2[b]);
+            let (mut variation, mut peak_u) = (lp.variation[b], lp.peak_u[b]);
             for i in 0..B {
                 let e = y[i] - r;
-                lp.overshoot[b][i] = lp.overshoot[b][i].max(e * direction);
+                overshoot[i] = overshoot[i].max(e * direction);
                 let (e2, abs_e) = (e * e, e.abs());
-                lp.e2[b][i] += e2;
-                lp.abs_e[b][i] += abs_e;
-                lp.t_abs_e[b][i] += t * abs_e;
-                lp.t_e2[b][i] += t * e2;
-                if k > 0 {
-                    lp.variation[b][i] += (u[i] - previous[i]).abs();
-                }
-                lp.peak_u[b][i] = lp.peak_u[b][i].max(u[i].abs());
+                e2s[i] += e2;
+                abs_es[i] += abs_e;
+                t_abs_es[i] += t * abs_e;
+                t_e2s[i] += t * e2;
+                peak_u[i] = peak_u[i].max(u[i].abs());
             }
+            if k > 0 {
+                for i in 0..B {
+                    variation[i] += (u[i] - previous[i]).abs();
+                }
+            }
+            (lp.overshoot[b], lp.e2[b], lp.abs_e[b]) = (overshoot, e2s, abs_es);
+            (lp.t_abs_e[b], lp.t_e2[b]) = (t_abs_es, t_e2s);
+            (lp.variation[b], lp.peak_u[b]) = (variation, peak_u);
             for (peaks, &onset) in lp.peaks.iter_mut().zip(onsets) {
                 if t >= onset && t <= onset + ONSET_WINDOW {
                     for i in 0..B {
@@ -723,23 +733,22 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
                 }
                 let g4 = plant.gain_lanes(&s3);
                 let mut next = [0.0; B];
-                let mut any = false;
                 for i in 0..B {
                     let k4 = g4[i] * (a * u[i] - s3[i]) + d4;
                     next[i] = x[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4);
-                    // The first stage state outside the domain, if any.
-                    let (o1, o2, o3) = (!inside(s1[i]), !inside(s2[i]), !inside(s3[i]));
-                    let o4 = !inside(next[i]);
-                    any |= o1 | o2 | o3 | o4;
-                    next[i] = if o1 {
-                        s1[i]
-                    } else if o2 {
-                        s2[i]
-                    } else if o3 {
-                        s3[i]
-                    } else {
-                        next[i]
-                    };
+                }
+                // Any stage state outside the domain, counted without branches.
+                let mut out = 0u64;
+                for i in 0..B {
+                    out += u64::from(!inside(s1[i]))
+                        + u64::from(!inside(s2[i]))
+                        + u64::from(!inside(s3[i]))
+                        + u64::from(!inside(next[i]));
+                }
+                let any = out > 0;
+                if any {
+                    // Rare: the lane keeps the first stage state outside the domain.
+                    first_outside(&mut next, &s1, &s2, &s3);
                 }
                 outside |= any;
                 lp.x[b] = next;
@@ -789,6 +798,22 @@ fn limits<const B: usize, R, D>(
         (lower[i], upper[i]) = cl.actuator.limits(previous[i], ts);
     }
     (lower, upper)
+}
+
+/// Each lane of `next` replaced by the first of its stage states `s1`, `s2`, `s3` outside the
+/// domain, if any (the state the scalar kernel ends the lane with).
+#[inline(never)]
+#[cold]
+fn first_outside<const B: usize>(next: &mut [f64; B], s1: &[f64; B], s2: &[f64; B], s3: &[f64; B]) {
+    for i in 0..B {
+        if !inside(s1[i]) {
+            next[i] = s1[i];
+        } else if !inside(s2[i]) {
+            next[i] = s2[i];
+        } else if !inside(s3[i]) {
+            next[i] = s3[i];
+        }
+    }
 }
 
 /// Whether x lies in the IPMC's domain: finite and x ≥ 0 ([`TruePlant`]'s `in_domain`).
