@@ -977,15 +977,91 @@ impl Pso {
     }
 }
 
+/// Dimensions updated per fill of the random buffer: `2 · CHUNK` draws of 64 bits at a time.
+const CHUNK: usize = 32;
+
+/// `2^-53`, the scale of `rand`'s `StandardUniform` for `f64`.
+const UNIT: f64 = 1.0 / (1u64 << 53) as f64;
+
+/// The `f64` that `rand`'s `StandardUniform` makes of the 64-bit draw `word` (`rng.random()`):
+/// its top 53 bits times `2^-53`, uniform in `[0, 1)`. The 53-bit integer converts exactly
+/// through `i64`, which x86-64 does in one instruction (`u64` takes several).
+#[inline]
+fn unit(word: u64) -> f64 {
+    UNIT * (word >> 11) as i64 as f64
+}
+
 /// Eqs. (11) and (12) for one particle, then the velocity and position bounds.
 ///
-/// Per dimension, `r1` then `r2` are drawn from the particle's stream.
+/// Per dimension, `r1` then `r2` are drawn from the particle's stream. The draws of up to
+/// [`CHUNK`] dimensions are taken at once with `fill`, which gives the same 64-bit words in the
+/// same order as `rng.random::<f64>()` one at a time, each made an `f64` by [`unit`].
 fn update_particle(
     position: &mut [f64],
     velocity: &mut [f64],
     personal_best: &[f64],
     rng: &mut ChaCha8Rng,
     update: &Update<'_>,
+) {
+    // The position bounds as selects, without branches, so that the loop vectorizes: clamp
+    // stops a position past a bound there with velocity 0, reflect mirrors it back inside and
+    // reverses the velocity.
+    match update.boundary {
+        Boundary::Clamp => update_within(
+            position,
+            velocity,
+            personal_best,
+            rng,
+            update,
+            |pos, vel, lo, hi| {
+                let below = pos < lo;
+                let above = pos > hi;
+                let x = if below {
+                    lo
+                } else if above {
+                    hi
+                } else {
+                    pos
+                };
+                let v = if below || above { 0.0 } else { vel };
+                (x, v)
+            },
+        ),
+        Boundary::Reflect => update_within(
+            position,
+            velocity,
+            personal_best,
+            rng,
+            update,
+            |pos, vel, lo, hi| {
+                let below = pos < lo;
+                let above = pos > hi;
+                let low = (2.0 * lo - pos).min(hi);
+                let high = (2.0 * hi - pos).max(lo);
+                let x = if below {
+                    low
+                } else if above {
+                    high
+                } else {
+                    pos
+                };
+                let v = if below || above { -vel } else { vel };
+                (x, v)
+            },
+        ),
+    }
+}
+
+/// [`update_particle`] with the position bound `bound(position, velocity, lower, upper)`, which
+/// returns the bounded position and velocity.
+#[inline(always)]
+fn update_within(
+    position: &mut [f64],
+    velocity: &mut [f64],
+    personal_best: &[f64],
+    rng: &mut ChaCha8Rng,
+    update: &Update<'_>,
+    bound: impl Fn(f64, f64, f64, f64) -> (f64, f64),
 ) {
     let Update {
         inertia,
@@ -995,48 +1071,46 @@ fn update_particle(
         lower,
         upper,
         velocity_max,
-        boundary,
+        boundary: _,
     } = *update;
-    for (((((x, v), p), g), (lo, hi)), v_max) in position
-        .iter_mut()
-        .zip(velocity.iter_mut())
-        .zip(personal_best)
-        .zip(global_best)
-        .zip(lower.iter().zip(upper))
-        .zip(velocity_max)
+    let mut words = [0u64; 2 * CHUNK];
+    for ((((((x, v), p), g), lo), hi), v_max) in position
+        .chunks_mut(CHUNK)
+        .zip(velocity.chunks_mut(CHUNK))
+        .zip(personal_best.chunks(CHUNK))
+        .zip(global_best.chunks(CHUNK))
+        .zip(lower.chunks(CHUNK))
+        .zip(upper.chunks(CHUNK))
+        .zip(velocity_max.chunks(CHUNK))
     {
-        let r1: f64 = rng.random();
-        let r2: f64 = rng.random();
-        // Eq. (11) with χ1 = C1·r1, χ2 = C2·r2.
-        let mut vel = inertia * *v + c1 * r1 * (p - *x) + c2 * r2 * (g - *x);
-        vel = vel.clamp(-v_max, *v_max);
-        // Eq. (12).
-        let mut pos = *x + vel;
-        if pos < *lo {
-            match boundary {
-                Boundary::Clamp => {
-                    pos = *lo;
-                    vel = 0.0;
-                }
-                Boundary::Reflect => {
-                    pos = (2.0 * lo - pos).min(*hi);
-                    vel = -vel;
-                }
+        let n = x.len();
+        let words = &mut words[..2 * n];
+        rng.fill(words);
+        let (v, p, g, lo, hi, v_max) = (
+            &mut v[..n],
+            &p[..n],
+            &g[..n],
+            &lo[..n],
+            &hi[..n],
+            &v_max[..n],
+        );
+        for j in 0..n {
+            let (r1, r2) = (unit(words[2 * j]), unit(words[2 * j + 1]));
+            let (x0, v_max) = (x[j], v_max[j]);
+            // Eq. (11) with χ1 = C1·r1, χ2 = C2·r2.
+            let mut vel = inertia * v[j] + c1 * r1 * (p[j] - x0) + c2 * r2 * (g[j] - x0);
+            // `vel.clamp(-v_max, v_max)` without its check that `-v_max <= v_max`, which the
+            // builder guarantees (`v_max > 0`); the check's panic path would keep the loop
+            // from being vectorized.
+            if vel < -v_max {
+                vel = -v_max;
             }
-        } else if pos > *hi {
-            match boundary {
-                Boundary::Clamp => {
-                    pos = *hi;
-                    vel = 0.0;
-                }
-                Boundary::Reflect => {
-                    pos = (2.0 * hi - pos).max(*lo);
-                    vel = -vel;
-                }
+            if vel > v_max {
+                vel = v_max;
             }
+            // Eq. (12).
+            (x[j], v[j]) = bound(x0 + vel, vel, lo[j], hi[j]);
         }
-        *x = pos;
-        *v = vel;
     }
 }
 
@@ -1093,6 +1167,159 @@ mod tests {
         assert_eq!(mean, Some(2.0));
         assert_eq!(spread, Some(1.0));
         assert_eq!(statistics(&[f64::INFINITY]), (None, None));
+    }
+
+    /// The update as it was written before the draws were taken in bulk: per dimension
+    /// `rng.random::<f64>()` for `r1`, then for `r2`, and `f64::clamp`, with branches.
+    fn update_one_draw_at_a_time(
+        position: &mut [f64],
+        velocity: &mut [f64],
+        personal_best: &[f64],
+        rng: &mut ChaCha8Rng,
+        update: &Update<'_>,
+    ) {
+        for (j, (x, v)) in position.iter_mut().zip(velocity.iter_mut()).enumerate() {
+            let r1: f64 = rng.random();
+            let r2: f64 = rng.random();
+            let (p, g, lo, hi) = (
+                personal_best[j],
+                update.global_best[j],
+                update.lower[j],
+                update.upper[j],
+            );
+            let v_max = update.velocity_max[j];
+            let mut vel =
+                update.inertia * *v + update.c1 * r1 * (p - *x) + update.c2 * r2 * (g - *x);
+            vel = vel.clamp(-v_max, v_max);
+            let mut pos = *x + vel;
+            if pos < lo {
+                match update.boundary {
+                    Boundary::Clamp => (pos, vel) = (lo, 0.0),
+                    Boundary::Reflect => (pos, vel) = ((2.0 * lo - pos).min(hi), -vel),
+                }
+            } else if pos > hi {
+                match update.boundary {
+                    Boundary::Clamp => (pos, vel) = (hi, 0.0),
+                    Boundary::Reflect => (pos, vel) = ((2.0 * hi - pos).max(lo), -vel),
+                }
+            }
+            *x = pos;
+            *v = vel;
+        }
+    }
+
+    /// A stream of `seed` and `stream` at the 32-bit word `word`.
+    fn stream_at(seed: u64, stream: u64, word: u128) -> ChaCha8Rng {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(stream);
+        rng.set_word_pos(word);
+        rng
+    }
+
+    #[test]
+    fn bulk_draws_are_the_draws_one_at_a_time() {
+        // Every start in the first three 64-word buffers of the stream (odd ones too, where a
+        // 64-bit draw straddles two words of different buffers), and counts that cross one or
+        // more buffer boundaries; `fill` then `unit` gives the bits of `random::<f64>()`, and
+        // both leave the stream at the same word.
+        for word in 0..192 {
+            for count in [1, 2, 31, 32, 33, 64, 65, 130] {
+                let mut bulk = stream_at(7, 3, word);
+                let mut single = bulk.clone();
+                let mut words = vec![0u64; count];
+                bulk.fill(&mut words[..]);
+                for (i, &w) in words.iter().enumerate() {
+                    let expected: f64 = single.random();
+                    assert_eq!(
+                        unit(w).to_bits(),
+                        expected.to_bits(),
+                        "word {word}, draw {i} of {count}"
+                    );
+                }
+                assert_eq!(bulk.get_word_pos(), single.get_word_pos());
+                assert_eq!(bulk.get_word_pos(), word + 2 * count as u128);
+            }
+        }
+    }
+
+    #[test]
+    fn unit_is_standard_uniform_at_the_extremes() {
+        for word in [
+            0,
+            1,
+            1 << 11,
+            (1 << 11) - 1,
+            u64::MAX,
+            u64::MAX >> 1,
+            1 << 63,
+        ] {
+            let expected = (word >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+            assert_eq!(unit(word).to_bits(), expected.to_bits(), "{word:#x}");
+        }
+        assert!(unit(u64::MAX) < 1.0);
+    }
+
+    #[test]
+    fn bulk_update_is_the_update_one_draw_at_a_time() {
+        // Dimensions around the chunk size, both boundaries, positions and velocities that
+        // leave the bounds on either side and pass through NaN, streams at odd and even words.
+        for dimension in [1, 2, 5, 31, 32, 33, 64, 65, 100] {
+            let lower: Vec<f64> = (0..dimension).map(|j| -1.0 - j as f64 * 0.1).collect();
+            let upper: Vec<f64> = (0..dimension).map(|j| 2.0 + j as f64 * 0.05).collect();
+            let velocity_max: Vec<f64> = (0..dimension).map(|j| 0.5 + j as f64 * 0.3).collect();
+            let global_best: Vec<f64> = (0..dimension).map(|j| (j as f64).sin()).collect();
+            let personal_best: Vec<f64> = (0..dimension).map(|j| (j as f64).cos()).collect();
+            for boundary in [Boundary::Clamp, Boundary::Reflect] {
+                let update = Update {
+                    inertia: 0.73,
+                    c1: 1.49,
+                    c2: 1.51,
+                    global_best: &global_best,
+                    lower: &lower,
+                    upper: &upper,
+                    velocity_max: &velocity_max,
+                    boundary,
+                };
+                for word in [0, 1, 63, 64, 100, 127] {
+                    let mut x: Vec<f64> = (0..dimension)
+                        .map(|j| match j % 7 {
+                            0 => lower[j] + 0.01,
+                            1 => upper[j] - 0.01,
+                            2 if j == 9 => f64::NAN,
+                            _ => (j as f64 * 0.37).sin(),
+                        })
+                        .collect();
+                    let mut v: Vec<f64> = (0..dimension)
+                        .map(|j| match j % 5 {
+                            0 => -velocity_max[j] * 3.0,
+                            1 => velocity_max[j] * 3.0,
+                            _ => (j as f64 * 0.71).cos(),
+                        })
+                        .collect();
+                    let (mut x_ref, mut v_ref) = (x.clone(), v.clone());
+                    let mut rng = stream_at(11, 2, word);
+                    let mut rng_ref = rng.clone();
+                    // Several generations, so the stream runs across buffers.
+                    for generation in 0..4 {
+                        update_particle(&mut x, &mut v, &personal_best, &mut rng, &update);
+                        update_one_draw_at_a_time(
+                            &mut x_ref,
+                            &mut v_ref,
+                            &personal_best,
+                            &mut rng_ref,
+                            &update,
+                        );
+                        let bits =
+                            |values: &[f64]| values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                        let at =
+                            format!("l {dimension}, {boundary:?}, word {word}, G {generation}");
+                        assert_eq!(bits(&x), bits(&x_ref), "positions, {at}");
+                        assert_eq!(bits(&v), bits(&v_ref), "velocities, {at}");
+                        assert_eq!(rng.get_word_pos(), rng_ref.get_word_pos(), "{at}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]
