@@ -984,11 +984,10 @@ const CHUNK: usize = 32;
 const UNIT: f64 = 1.0 / (1u64 << 53) as f64;
 
 /// The `f64` that `rand`'s `StandardUniform` makes of the 64-bit draw `word` (`rng.random()`):
-/// its top 53 bits times `2^-53`, uniform in `[0, 1)`. The 53-bit integer converts exactly
-/// through `i64`, which x86-64 does in one instruction (`u64` takes several).
+/// its top 53 bits, converted exactly, times `2^-53`; uniform in `[0, 1)`.
 #[inline]
 fn unit(word: u64) -> f64 {
-    UNIT * (word >> 11) as i64 as f64
+    UNIT * (word >> 11) as f64
 }
 
 /// Eqs. (11) and (12) for one particle, then the velocity and position bounds.
