@@ -435,16 +435,19 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
     }
 
     progress(&format!(
-        "robust tuning, 20 x 200 over {} samples, worst case: samples worst first on 1 and {threads} threads, in their given order on {threads} ...",
+        "robust tuning, 20 x 200 over {} samples, worst case: samples worst first side by side on 1 and {threads} threads, worst first and in their given order one at a time on {threads} ...",
         robust::SAMPLES
     ));
-    let robust_one = robust::robust_tune(SampleOrder::WorstFirst, 1)?;
-    let robust_two = robust::robust_tune(SampleOrder::WorstFirst, threads)?;
-    let robust_given = robust::robust_tune(SampleOrder::Given, threads)?;
-    let robust_identical = [&robust_two, &robust_given].iter().all(|r| {
-        r.result.gains == robust_one.result.gains
-            && r.result.fitness.to_bits() == robust_one.result.fitness.to_bits()
-    });
+    let robust_one = robust::robust_tune(SampleOrder::WorstFirst, SimdPath::Auto, 1)?;
+    let robust_two = robust::robust_tune(SampleOrder::WorstFirst, SimdPath::Auto, threads)?;
+    let robust_serial = robust::robust_tune(SampleOrder::WorstFirst, SimdPath::Scalar, threads)?;
+    let robust_given = robust::robust_tune(SampleOrder::Given, SimdPath::Scalar, threads)?;
+    let robust_identical = [&robust_two, &robust_serial, &robust_given]
+        .iter()
+        .all(|r| {
+            r.result.gains == robust_one.result.gains
+                && r.result.fitness.to_bits() == robust_one.result.fitness.to_bits()
+        });
 
     progress("benchmark functions, 30 x 500, 1 and 2 threads ...");
     let function_rows = functions::benchmark_functions(FUNCTION_ROUNDS)?;
@@ -576,9 +579,10 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             .join(", ")
     ));
     for (label, run) in [
-        ("worst first, 1 thread", &robust_one),
-        ("worst first, 2 threads", &robust_two),
-        ("given order, 2 threads", &robust_given),
+        ("worst first, side by side, 1 thread", &robust_one),
+        ("worst first, side by side, 2 threads", &robust_two),
+        ("worst first, one at a time, 2 threads", &robust_serial),
+        ("given order, one at a time, 2 threads", &robust_given),
     ] {
         lines.push(format!(
             "robust tuning 20 × 200 × {} samples, {label}: {:.1} s{}, {} periods",
@@ -634,7 +638,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             batch_rows: &batch_rows,
             kernel_list: &kernel_list,
             kernel_ns: &kernel_ns,
-            robust: [&robust_one, &robust_two, &robust_given],
+            robust: [&robust_one, &robust_two, &robust_serial, &robust_given],
             robust_identical,
             function_rows: &function_rows,
         });
@@ -668,7 +672,7 @@ struct Document<'a> {
     /// ns/period by `kernels::LANES` (rows) and `kernel_list` (columns).
     kernel_ns: &'a [Vec<f64>],
     /// Robust tunings: worst first on 1 and 2 threads, given order on 2.
-    robust: [&'a robust::RobustRun; 3],
+    robust: [&'a robust::RobustRun; 4],
     robust_identical: bool,
     function_rows: &'a [functions::FunctionTiming],
 }
@@ -714,7 +718,7 @@ fn document(d: &Document<'_>) -> String {
         .find(|(_, lanes)| *lanes == 16)
         .and_then(|(row, _)| row.first().copied())
         .unwrap_or(f64::NAN);
-    let [robust_one, robust_two, robust_given] = d.robust;
+    let [robust_one, robust_two, robust_serial, robust_given] = d.robust;
     let sphere = |threads: usize| {
         d.function_rows
             .iter()
@@ -741,8 +745,9 @@ fn document(d: &Document<'_>) -> String {
          | The paper's nominal tuning, 20 × 200, {threads} threads | {:.2} s{} | ≤ 1.5 s (stretch ≤ 0.5 s) | {} |\n\
          | Robust ISMC-RRCF tuning, 20 × 200 over {} samples (worst case), {threads} threads | {:.1} s{} | ≤ 20 s | {} |\n\
          | The same, 1 thread | {:.1} s{} | | |\n\
-         | The same, samples in their given order, {threads} threads | {:.1} s{} | (the race's gain: {:.2}×) | |\n\
-         | Robust tuned gains, worst first on 1 and {threads} threads and given order | {} | bit-identical | {} |\n\
+         | The same, samples one at a time (`SimdPath::Scalar`), {threads} threads | {:.1} s{} | (side by side: {:.2}×) | |\n\
+         | The same, one at a time in their given order, {threads} threads | {:.1} s{} | (the race and side by side: {:.2}×) | |\n\
+         | Robust tuned gains, all four runs | {} | bit-identical | {} |\n\
          | ns/period, ISMC-RRCF, amortized over full vectors (best vector kernel and lane count below) | {best_vector_ns:.1} (scalar lockstep at 16 lanes: {scalar_ns_16:.1}) | ≤ 12 | {} |\n\
          | sphere-30, 30 × 500, default settings, 1 / 2 threads | {:.2} / {:.2} ms | ≤ 2 ms | {} |\n",
         InstructionSet::detect().name(),
@@ -756,6 +761,9 @@ fn document(d: &Document<'_>) -> String {
         verdict(robust_two.result.wall_seconds <= 20.0),
         robust_one.result.wall_seconds,
         robust_cpu(robust_one),
+        robust_serial.result.wall_seconds,
+        robust_cpu(robust_serial),
+        robust_serial.result.wall_seconds / robust_two.result.wall_seconds,
         robust_given.result.wall_seconds,
         robust_cpu(robust_given),
         robust_given.result.wall_seconds / robust_two.result.wall_seconds,
@@ -921,14 +929,29 @@ fn document(d: &Document<'_>) -> String {
          `crates/scenarios/scenarios/robust.toml`'s set, weight 1: cost = nominal ISE + the \
          worst sample's. Samples raced worst first (the default, `SampleOrder::WorstFirst`: \
          the order the global best's sample costs give, fixed per generation) abandon a \
-         candidate sooner than in their given order; the tuned gains are bit-identical.\n\n\
-         | Order, threads | Wall [s] | CPU [s] | Periods simulated |\n|---|---|---|---|",
+         candidate sooner than in their given order. Side by side (the default, \
+         `SimdPath::Auto`), a batch's candidates run the first sample together, then every \
+         sample after it at once on the vector kernel, a lane per candidate and sample, a \
+         candidate's lanes ending together; one at a time (`SimdPath::Scalar`), every sample \
+         runs for the batch's candidates still in the race on the scalar lockstep. The tuned \
+         gains are bit-identical.\n\n\
+         | Order, samples, threads | Wall [s] | CPU [s] | Periods simulated |\n|---|---|---|---|",
         robust::SAMPLES
     );
     for (label, r) in [
-        ("worst first, 1", robust_one),
-        (&format!("worst first, {threads}")[..], robust_two),
-        (&format!("given, {threads}")[..], robust_given),
+        ("worst first, side by side, 1", robust_one),
+        (
+            &format!("worst first, side by side, {threads}")[..],
+            robust_two,
+        ),
+        (
+            &format!("worst first, one at a time, {threads}")[..],
+            robust_serial,
+        ),
+        (
+            &format!("given, one at a time, {threads}")[..],
+            robust_given,
+        ),
     ] {
         let _ = writeln!(
             s,

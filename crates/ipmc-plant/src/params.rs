@@ -265,18 +265,39 @@ impl Plant {
         }
     }
 
+    /// N(x) = [`Plant::output_coefficient`] · √G(x), bit for bit as [`Plant::output_and_gain`]
+    /// computes it (for the lane forms, which carry each plant's coefficients per lane).
+    #[must_use]
+    pub fn output_coefficient(&self) -> f64 {
+        self.n_coeff
+    }
+
+    /// K(x) = [`Plant::gain_coefficient`] · √G(x)/G′(x), bit for bit as
+    /// [`Plant::output_and_gain`] computes it.
+    #[must_use]
+    pub fn gain_coefficient(&self) -> f64 {
+        self.k_coeff
+    }
+
     #[allow(
         clippy::needless_range_loop,
         reason = "lane loops index several arrays at once; the indexed form is what vectorizes"
     )]
-    /// [`Plant::output_and_gain`] of `B` states at once: `[output, gain, sqrt_g]`, each
-    /// lane bit-identical to the one-state call. The table's arithmetic runs on all lanes
-    /// together (a vector kernel compiled for the CPU vectorizes it); lanes outside the table
-    /// take the closed forms one by one.
+    /// The plant-independent part of [`Plant::output_and_gain`] for `B` states at once:
+    /// `[√G(x), √G(x)/G′(x)]` per lane, bit-identical to the one-state call (whose output and
+    /// gain are [`Plant::output_coefficient`] and [`Plant::gain_coefficient`] times these).
+    /// The table's arithmetic runs on all lanes together (a vector kernel compiled for the CPU
+    /// vectorizes it); lanes outside the table take the closed forms one by one. `kept` holds
+    /// the lanes' intervals from one evaluation to the next ([`model::LaneIntervals`]; the
+    /// same bits with any `kept`).
     #[inline(always)]
     #[must_use]
-    pub fn output_and_gain_lanes<const B: usize>(&self, x: &[f64; B]) -> [[f64; B]; 3] {
-        let (mut sqrt_g, mut ratio, inside) = self.table.lookup_lanes(x);
+    pub fn shape_lanes<const B: usize>(
+        &self,
+        x: &[f64; B],
+        kept: &mut model::LaneIntervals<B>,
+    ) -> [[f64; B]; 2] {
+        let (mut sqrt_g, mut ratio, inside) = self.table.lookup_lanes(x, kept);
         if inside.contains(&false) {
             for i in 0..B {
                 if !inside[i] {
@@ -284,25 +305,24 @@ impl Plant {
                 }
             }
         }
-        let mut out = [[0.0; B], [0.0; B], sqrt_g];
-        for i in 0..B {
-            out[0][i] = self.n_coeff * sqrt_g[i];
-            out[1][i] = self.k_coeff * ratio[i];
-        }
-        out
+        [sqrt_g, ratio]
     }
 
     #[allow(
         clippy::needless_range_loop,
         reason = "lane loops index several arrays at once; the indexed form is what vectorizes"
     )]
-    /// K(x) of `B` states at once, each lane bit-identical to
-    /// [`Plant::output_and_gain`]`(x).gain` (the RK4 stages need only K: half the table's
-    /// work of [`Plant::output_and_gain_lanes`]).
+    /// √G(x)/G′(x) of `B` states at once, the second half of [`Plant::shape_lanes`] (the RK4
+    /// stages need only K: half the table's work), reading the coefficients from `kept`
+    /// when every lane is in its kept interval.
     #[inline(always)]
     #[must_use]
-    pub fn gain_lanes<const B: usize>(&self, x: &[f64; B]) -> [f64; B] {
-        let (mut ratio, inside) = self.table.ratio_lanes(x);
+    pub fn ratio_lanes<const B: usize>(
+        &self,
+        x: &[f64; B],
+        kept: &model::LaneIntervals<B>,
+    ) -> [f64; B] {
+        let (mut ratio, inside) = self.table.ratio_lanes(x, kept);
         if inside.contains(&false) {
             for i in 0..B {
                 if !inside[i] {
@@ -310,11 +330,7 @@ impl Plant {
                 }
             }
         }
-        let mut gain = [0.0; B];
-        for i in 0..B {
-            gain[i] = self.k_coeff * ratio[i];
-        }
-        gain
+        ratio
     }
 
     /// dN/dx, the output's sensitivity to the state. `K(x)·N′(x) = 1/κ` for every x.
@@ -398,12 +414,19 @@ mod tests {
     fn lanes_match_one_state_calls_bit_for_bit() {
         let p = Plant::default();
         let x = [0.0, 1e-8, 0.5, 3.7, 15.9, 16.0, 40.0, 700.0];
-        let [output, gain, sqrt_g] = p.output_and_gain_lanes(&x);
+        let mut kept = model::LaneIntervals::new();
+        let [sqrt_g, ratio] = p.shape_lanes(&x, &mut kept);
+        let (n, k) = (p.output_coefficient(), p.gain_coefficient());
+        assert_eq!(
+            p.ratio_lanes(&x, &kept).map(f64::to_bits),
+            ratio.map(f64::to_bits)
+        );
         for (i, &x) in x.iter().enumerate() {
             let f = p.output_and_gain(x);
-            assert_eq!(p.gain_lanes(&[x])[0].to_bits(), f.gain.to_bits(), "x = {x}");
+            let ratio_alone = p.ratio_lanes(&[x], &model::LaneIntervals::new())[0];
+            assert_eq!(ratio_alone.to_bits(), ratio[i].to_bits(), "x = {x}");
             assert_eq!(
-                [output[i], gain[i], sqrt_g[i]].map(f64::to_bits),
+                [n * sqrt_g[i], k * ratio[i], sqrt_g[i]].map(f64::to_bits),
                 [f.output, f.gain, f.sqrt_g].map(f64::to_bits),
                 "x = {x}"
             );

@@ -16,7 +16,7 @@ use crate::controller::lockstep;
 use crate::tuning::{swarm, with_upper_gains};
 use crate::{
     ControllerConfig, Criterion, Cutoff, DIVERGED_PENALTY, Evaluator, Outcome, Run, Scenario,
-    ScenarioError, TuneResult, TuneSettings, UncertaintySet, quantile,
+    ScenarioError, SimdPath, TuneResult, TuneSettings, UncertaintySet, quantile,
 };
 
 /// How the sample costs of a candidate are reduced to one robust term.
@@ -152,6 +152,10 @@ pub struct RobustFitness {
     criterion: Criterion,
     periods: AtomicU64,
     sample_order: SampleOrder,
+    /// Whether the samples after the first can run side by side in one batch of the vector
+    /// kernel (the worst case, whose sample cutoffs do not change as samples complete, and
+    /// sample loops that differ only in their plant).
+    rest_in_lanes: bool,
     /// The samples' run order, a permutation of `0 … samples − 1`; changed only by
     /// [`RobustFitness::learn_order`].
     order: RwLock<Vec<usize>>,
@@ -206,14 +210,20 @@ impl RobustFitness {
             .map(|i| set.apply(i, scenario).evaluator())
             .collect::<Result<_, _>>()?;
         let order = (0..samples.len()).collect();
+        let objective = objective.validate()?;
+        let rest_in_lanes = objective == Objective::Worst
+            && samples
+                .windows(2)
+                .all(|w| w[0].closed_loop().same_but_plant(w[1].closed_loop()));
         Ok(Self {
             nominal: scenario.evaluator()?,
             samples,
-            objective: objective.validate()?,
+            objective,
             weight,
             criterion,
             periods: AtomicU64::new(0),
             sample_order: SampleOrder::Given,
+            rest_in_lanes,
             order: RwLock::new(order),
             learning: Mutex::new(Learning::default()),
         })
@@ -226,6 +236,22 @@ impl RobustFitness {
     #[must_use]
     pub fn with_sample_order(mut self, order: SampleOrder) -> Self {
         self.sample_order = order;
+        self
+    }
+
+    /// The fitness with every batch run by `path` ([`crate::ClosedLoop::with_simd`]; the
+    /// default is [`SimdPath::Auto`]). Under the worst case, a batch's samples after the
+    /// first run side by side on the vector kernel, a lane per candidate and sample, except
+    /// on [`SimdPath::Scalar`], where they run one sample at a time for all candidates on the
+    /// scalar lockstep. Costs and tuned gains are the same on every path.
+    #[must_use]
+    pub fn with_simd(mut self, path: SimdPath) -> Self {
+        self.nominal = self.nominal.with_simd(path);
+        self.samples = self
+            .samples
+            .into_iter()
+            .map(|s| s.with_simd(path))
+            .collect();
         self
     }
 
@@ -538,9 +564,26 @@ impl Fitness for RobustFitness {
                 Err(e) => set(results, slot, Err(e)),
             }
         }
-        for index in self.sample_order() {
+        let order = self.sample_order();
+        let mut lanes_next = self.rest_in_lanes;
+        for (run, &index) in order.iter().enumerate() {
             if alive.is_empty() {
                 return;
+            }
+            if run > 0 && lanes_next {
+                match self.rest_in_lanes(order.get(run..).unwrap_or_default(), &positions, alive) {
+                    Ok(done) => {
+                        for (slot, result) in done {
+                            set(results, slot, result);
+                        }
+                        return;
+                    }
+                    // No vector form: on, sample by sample.
+                    Err(back) => {
+                        alive = back;
+                        lanes_next = false;
+                    }
+                }
             }
             let Some(sample) = self.samples.get(index) else {
                 continue;
@@ -570,6 +613,103 @@ impl Fitness for RobustFitness {
 }
 
 impl RobustFitness {
+    /// The samples `rest` of every candidate in `alive` as one batch on the vector kernel, a
+    /// lane per candidate and sample, each candidate's lanes one group: a sample over its
+    /// cutoff ends its candidate's other samples in the same period, as the race would not
+    /// have run them. Each candidate's evaluation: if every lane completed, the race's steps
+    /// over the samples in `rest`'s order (so the same evaluation, to the bit, as one sample
+    /// at a time); otherwise abandoned, with the lower bound nominal + weight · the largest
+    /// of its sample costs and partial costs (the worst case: `rest_in_lanes` holds only for
+    /// it). `Err(alive)` if the batch has no vector form.
+    #[allow(
+        clippy::type_complexity,
+        reason = "the candidates go back unchanged when the lanes do not run"
+    )]
+    fn rest_in_lanes(
+        &self,
+        rest: &[usize],
+        positions: &[&[f64]],
+        alive: Vec<(usize, Candidate)>,
+    ) -> Result<Vec<(usize, Result<Evaluation, ScenarioError>)>, Vec<(usize, Candidate)>> {
+        let mut done = Vec::new();
+        let mut controllers = Vec::new();
+        let mut plants = Vec::new();
+        let mut groups = Vec::new();
+        let mut cutoffs = Vec::new();
+        let mut racing = Vec::new();
+        for (group, (slot, candidate)) in alive.iter().enumerate() {
+            let position = positions.get(*slot).copied().unwrap_or_default();
+            let built = self.cutoff(candidate.sample_limit).and_then(|cutoff| {
+                rest.iter()
+                    .filter_map(|&index| self.samples.get(index))
+                    .map(|sample| Ok((sample.controller(position)?, sample, cutoff)))
+                    .collect::<Result<Vec<_>, ScenarioError>>()
+            });
+            match built {
+                Ok(lanes) => {
+                    for (controller, sample, cutoff) in lanes {
+                        controllers.push(controller);
+                        plants.push(*sample.closed_loop().plant());
+                        groups.push(group);
+                        cutoffs.push(cutoff);
+                    }
+                    racing.push(group);
+                }
+                Err(e) => done.push((*slot, Err(e))),
+            }
+        }
+        let Some(first) = rest.first().and_then(|&index| self.samples.get(index)) else {
+            return Err(alive);
+        };
+        let Some(runs) = crate::simulate::lockstep_plants(
+            first.closed_loop(),
+            &plants,
+            &groups,
+            &mut controllers,
+            &cutoffs,
+        ) else {
+            return Err(alive);
+        };
+        let mut runs = runs.into_iter().map(|run| self.counted(run));
+        let mut alive: Vec<Option<(usize, Candidate)>> = alive.into_iter().map(Some).collect();
+        for group in racing {
+            let Some((slot, mut candidate)) = alive.get_mut(group).and_then(Option::take) else {
+                continue;
+            };
+            let evaluations: Vec<(usize, Evaluation)> = rest
+                .iter()
+                .filter(|&&index| index < self.samples.len())
+                .zip(runs.by_ref())
+                .map(|(&index, run)| (index, self.sample_evaluation(&run)))
+                .collect();
+            let evaluation = if evaluations
+                .iter()
+                .any(|(_, e)| matches!(e, Evaluation::Abandoned { .. }))
+            {
+                let worst = evaluations
+                    .iter()
+                    .map(|(_, e)| e.value())
+                    .chain(candidate.costs.iter().copied())
+                    .fold(f64::NEG_INFINITY, f64::max);
+                Evaluation::Abandoned {
+                    lower_bound: candidate.nominal + self.weight * worst,
+                }
+            } else {
+                let mut stepped = None;
+                for (index, evaluation) in evaluations {
+                    stepped = self.step(&mut candidate, index, evaluation);
+                    if stepped.is_some() {
+                        break;
+                    }
+                }
+                let position = positions.get(slot).copied().unwrap_or_default();
+                stepped.unwrap_or_else(|| self.finish(candidate, position))
+            };
+            done.push((slot, Ok(evaluation)));
+        }
+        Ok(done)
+    }
+
     /// The runs of `lanes` (slot, limit) on `evaluator` in lockstep, as (slot, run), counted.
     /// A lane whose controller or cutoff fails to build gets its error in `results` and no run.
     fn lockstep(
@@ -655,11 +795,13 @@ pub fn tune_robust<O: Observer + ?Sized>(
         robust,
         settings,
         SampleOrder::WorstFirst,
+        SimdPath::Auto,
         observer,
     )
 }
 
-/// [`tune_robust`] with the samples run in `order`. The gains, the fitness, the robust cost
+/// [`tune_robust`] with the samples run in `order` and the batches by `simd`
+/// ([`RobustFitness::with_simd`]). The gains, the fitness, the robust cost
 /// and the failed evaluations are bit for bit the same in every order; the simulated periods,
 /// the wall time and the abandoned evaluations (a candidate may complete in one order and be
 /// abandoned in another, both at a cost at least its cutoff) are not.
@@ -672,10 +814,17 @@ pub fn tune_robust_with_order<O: Observer + ?Sized>(
     robust: &RobustSettings,
     settings: &TuneSettings,
     order: SampleOrder,
+    simd: SimdPath,
     observer: &mut O,
 ) -> Result<RobustTuneResult, ScenarioError> {
     tune_robust_inner(
-        scenario, controller, robust, settings, order, observer, None,
+        scenario,
+        controller,
+        robust,
+        settings,
+        (order, simd),
+        observer,
+        None,
     )
 }
 
@@ -700,7 +849,7 @@ pub fn tune_robust_with_checkpoints<O: Observer + ?Sized>(
         controller,
         robust,
         settings,
-        SampleOrder::WorstFirst,
+        (SampleOrder::WorstFirst, SimdPath::Auto),
         observer,
         Some((checkpoints, header)),
     )
@@ -711,7 +860,7 @@ fn tune_robust_inner<O: Observer + ?Sized>(
     controller: &ControllerConfig,
     robust: &RobustSettings,
     settings: &TuneSettings,
-    order: SampleOrder,
+    (order, simd): (SampleOrder, SimdPath),
     observer: &mut O,
     checkpoints: Option<(Checkpoints<'_>, CheckpointHeader)>,
 ) -> Result<RobustTuneResult, ScenarioError> {
@@ -729,7 +878,8 @@ fn tune_robust_inner<O: Observer + ?Sized>(
         robust.weight,
         settings.criterion,
     )?
-    .with_sample_order(order);
+    .with_sample_order(order)
+    .with_simd(simd);
     // A resumed run starts from the order the uninterrupted run had after the checkpoint.
     if let Some(state) = checkpoints
         .as_ref()
@@ -905,7 +1055,16 @@ mod tests {
                     other => panic!("{objective:?}: {other:?}"),
                 }
             }
-            assert_eq!(f.simulated_periods() - before, batch_periods);
+            // The same work, except where the batch runs the samples after the first side by
+            // side (the worst case), whose lanes of one candidate end together.
+            assert_eq!(
+                objective == Objective::Worst,
+                f.rest_in_lanes,
+                "{objective:?}"
+            );
+            if !f.rest_in_lanes {
+                assert_eq!(f.simulated_periods() - before, batch_periods);
+            }
             assert!(results.iter().any(Result::is_err));
             if objective.monotone() {
                 assert!(
@@ -995,9 +1154,16 @@ mod tests {
             ..controller.clone()
         };
         for order in [SampleOrder::Given, SampleOrder::WorstFirst] {
-            let batched =
-                tune_robust_with_order(&scenario, &controller, &robust, &settings, order, &mut ())
-                    .unwrap();
+            let batched = tune_robust_with_order(
+                &scenario,
+                &controller,
+                &robust,
+                &settings,
+                order,
+                SimdPath::Auto,
+                &mut (),
+            )
+            .unwrap();
             let f = RobustFitness::new(
                 &upper,
                 &robust.set,
@@ -1025,7 +1191,9 @@ mod tests {
             assert_eq!(batched.tuning.fitness, alone.fitness);
             assert_eq!(batched.tuning.abandoned, alone.abandoned);
             assert_eq!(batched.tuning.failed, alone.failed);
-            assert_eq!(batched.tuning.simulated_periods, alone.simulated_periods);
+            // The work differs: under the worst case the batches run the samples after the
+            // first side by side.
+            assert!(f.rest_in_lanes);
         }
     }
 }

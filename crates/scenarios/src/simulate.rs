@@ -12,7 +12,7 @@ mod vector;
 
 pub(crate) use vector::{
     BlockObservation, Blocks, LaneState, VectorLaw, blocks, copy, integration_allowed,
-    lockstep as vector_lockstep,
+    lockstep as vector_lockstep, lockstep_plants,
 };
 pub use vector::{InstructionSet, SimdPath};
 
@@ -433,6 +433,24 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
     #[must_use]
     pub fn plant(&self) -> &P {
         &self.plant
+    }
+
+    /// Whether `other` is this loop with another plant: the same grid, signals, stages, noise
+    /// and kernel choice, so that runs of the two can share a lockstep.
+    pub(crate) fn same_but_plant(&self, other: &Self) -> bool
+    where
+        R: PartialEq,
+        D: PartialEq,
+    {
+        self.reference == other.reference
+            && self.disturbance == other.disturbance
+            && self.config == other.config
+            && self.periods == other.periods
+            && self.onsets == other.onsets
+            && self.actuator == other.actuator
+            && self.sensor == other.sensor
+            && self.noise == other.noise
+            && self.simd == other.simd
     }
 
     /// The actuator.

@@ -231,9 +231,11 @@ pub struct TuneSettings {
 }
 
 impl Default for TuneSettings {
-    /// SPEC §5: 20 particles, 200 generations, ISE, early abandon on, seed 1, batches of 5:
-    /// the swarm's four batches split evenly over two threads (rayon halves the list of
-    /// batches; five batches of 4 would split 3 : 2), five simulations per lockstep.
+    /// SPEC §5: 20 particles, 200 generations, ISE, early abandon on, seed 1, batches of 10:
+    /// the swarm's two batches split evenly over two threads, ten simulations per lockstep,
+    /// enough for [`crate::SimdPath::Auto`] to run them on the vector kernel (on two cores
+    /// this measured faster than four batches of 5 on the scalar lockstep,
+    /// `docs/PERFORMANCE.md`).
     fn default() -> Self {
         Self {
             seed: 1,
@@ -241,7 +243,7 @@ impl Default for TuneSettings {
             generations: 200,
             criterion: Criterion::Ise,
             early_abandon: true,
-            batch_size: 5,
+            batch_size: 10,
         }
     }
 }

@@ -5,7 +5,7 @@
 use std::num::NonZeroUsize;
 
 use scenarios::{
-    Checkpoints, Objective, RobustSettings, RobustTuneResult, SampleOrder, Scenario,
+    Checkpoints, Objective, RobustSettings, RobustTuneResult, SampleOrder, Scenario, SimdPath,
     TuneCheckpoint, TuneSettings, UncertaintySet, tune_robust, tune_robust_with_checkpoints,
     tune_robust_with_order,
 };
@@ -40,6 +40,16 @@ fn tune(
     order: SampleOrder,
     threads: usize,
 ) -> RobustTuneResult {
+    tune_on(scenario, robust, order, SimdPath::Auto, threads)
+}
+
+fn tune_on(
+    scenario: &Scenario,
+    robust: &RobustSettings,
+    order: SampleOrder,
+    simd: SimdPath,
+    threads: usize,
+) -> RobustTuneResult {
     let settings = TuneSettings {
         particles: 6,
         generations: 8,
@@ -54,10 +64,55 @@ fn tune(
                 robust,
                 &settings,
                 order,
+                simd,
                 &mut (),
             )
         })
         .unwrap()
+}
+
+/// Under the worst case the batches run the samples after the first side by side on the vector
+/// kernel (`SimdPath::Auto`, the portable build on a CPU without AVX-512), or one sample at a
+/// time on the scalar lockstep (`SimdPath::Scalar`): the same gains, fitness and robust cost,
+/// on one and two threads, with other work.
+#[test]
+fn samples_side_by_side_tune_the_same_gains_as_one_at_a_time() {
+    let (scenario, set) = short(6);
+    let robust = RobustSettings {
+        set,
+        objective: Objective::Worst,
+        weight: 1.0,
+    };
+    let scalar = tune_on(
+        &scenario,
+        &robust,
+        SampleOrder::WorstFirst,
+        SimdPath::Scalar,
+        1,
+    );
+    for (simd, threads) in [
+        (SimdPath::Auto, 1),
+        (SimdPath::Auto, 2),
+        (SimdPath::Portable, 2),
+    ] {
+        let lanes = tune_on(&scenario, &robust, SampleOrder::WorstFirst, simd, threads);
+        assert_eq!(
+            lanes.tuning.gains, scalar.tuning.gains,
+            "{simd:?} {threads}"
+        );
+        assert_eq!(
+            lanes.tuning.fitness.to_bits(),
+            scalar.tuning.fitness.to_bits()
+        );
+        assert_eq!(lanes.cost, scalar.cost);
+        assert_eq!(lanes.tuning.failed, scalar.tuning.failed);
+        assert_eq!(lanes.tuning.evaluations, scalar.tuning.evaluations);
+        // The lanes ran: a candidate's samples end together, not one by one.
+        assert_ne!(
+            lanes.tuning.simulated_periods, scalar.tuning.simulated_periods,
+            "{simd:?} {threads}"
+        );
+    }
 }
 
 #[test]

@@ -1,10 +1,12 @@
 //! Robust ISMC-RRCF tuning at the paper's budget (20 × 200) over 16 samples of the robust
 //! scenario's uncertainty set, worst case: with the samples raced worst first (the default)
-//! and in their given order.
+//! and in their given order, a batch's samples after the first side by side on the vector
+//! kernel (the default, `SimdPath::Auto`) or one at a time on the scalar lockstep
+//! (`SimdPath::Scalar`).
 
 use scenarios::{
-    ControllerConfig, ControllerKind, Objective, RobustSettings, SampleOrder, Scenario, TuneResult,
-    TuneSettings, tune_robust_with_order,
+    ControllerConfig, ControllerKind, Objective, RobustSettings, SampleOrder, Scenario, SimdPath,
+    TuneResult, TuneSettings, tune_robust_with_order,
 };
 
 use crate::Error;
@@ -21,8 +23,12 @@ pub(crate) struct RobustRun {
     pub(crate) cpu: Option<f64>,
 }
 
-/// The robust tuning with `order` on a pool of `threads`.
-pub(crate) fn robust_tune(order: SampleOrder, threads: usize) -> Result<RobustRun, Error> {
+/// The robust tuning with `order` and `simd` on a pool of `threads`.
+pub(crate) fn robust_tune(
+    order: SampleOrder,
+    simd: SimdPath,
+    threads: usize,
+) -> Result<RobustRun, Error> {
     let scenario = Scenario::from_toml_str(ROBUST_TOML, "robust.toml")
         .map_err(|e| Error::run("robust.toml", e))?;
     let set = scenario
@@ -50,6 +56,7 @@ pub(crate) fn robust_tune(order: SampleOrder, threads: usize) -> Result<RobustRu
                 &robust,
                 &TuneSettings::default(),
                 order,
+                simd,
                 &mut (),
             )
         })

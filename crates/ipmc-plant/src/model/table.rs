@@ -84,6 +84,55 @@ impl Table {
     }
 }
 
+/// The coefficients of the intervals `B` lanes were last evaluated in, kept between
+/// evaluations by the lane forms ([`crate::Plant::shape_lanes`],
+/// [`crate::Plant::ratio_lanes`]): a state moves little in a control period, so its next
+/// evaluations (the RK4 stages, the next period's output) almost always fall in the same
+/// interval, and the coefficients are then read from here rather than gathered from the
+/// table, lane by lane. The values are the same bits either way.
+#[derive(Debug, Clone, Copy)]
+pub struct LaneIntervals<const B: usize> {
+    /// Each lane's interval (`usize::MAX`: none yet).
+    index: [usize; B],
+    /// Its coefficients, `[function][k][lane]`.
+    c: [[[f64; B]; DEGREE + 1]; 2],
+}
+
+impl<const B: usize> Default for LaneIntervals<B> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<const B: usize> LaneIntervals<B> {
+    /// Nothing kept: the first evaluation gathers every lane.
+    #[must_use]
+    pub fn new() -> Self {
+        Self {
+            index: [usize::MAX; B],
+            c: [[[0.0; B]; DEGREE + 1]; 2],
+        }
+    }
+
+    /// Forgets lane `lane`'s interval (its state was replaced): the block's next evaluation
+    /// gathers again. Out-of-range lanes are ignored.
+    pub fn forget(&mut self, lane: usize) {
+        if let Some(index) = self.index.get_mut(lane) {
+            *index = usize::MAX;
+        }
+    }
+
+    /// Whether every lane of `p` lies in the interval kept for it.
+    #[inline(always)]
+    fn holds(&self, p: &LanePoints<B>) -> bool {
+        let mut differ = 0u64;
+        for i in 0..B {
+            differ += u64::from(p.index[i] != self.index[i]);
+        }
+        differ == 0
+    }
+}
+
 /// Where `B` lanes fall in the table: whether inside, x (0 outside), t and the interval.
 struct LanePoints<const B: usize> {
     inside: [bool; B],
@@ -107,10 +156,15 @@ impl Table {
     pub(crate) fn lookup_lanes<const B: usize>(
         self,
         x: &[f64; B],
+        kept: &mut LaneIntervals<B>,
     ) -> ([f64; B], [f64; B], [bool; B]) {
         let points = Self::points(x);
-        let g_over_x = self.interpolant(&points, 0);
-        let ratio = self.interpolant(&points, 1);
+        if !kept.holds(&points) {
+            kept.c = [self.gather(&points, 0), self.gather(&points, 1)];
+            kept.index = points.index;
+        }
+        let g_over_x = estrin(&kept.c[0], &points.t);
+        let ratio = estrin(&kept.c[1], &points.t);
         let mut sqrt_g = [0.0; B];
         for i in 0..B {
             sqrt_g[i] = points.x[i] * g_over_x[i];
@@ -118,12 +172,22 @@ impl Table {
         (sqrt_g, ratio, points.inside)
     }
 
-    /// The second half of [`Table::lookup_lanes`] only: √G(x)/G′(x) per lane (half the
-    /// coefficients gathered), and whether x was inside the table.
+    /// The second half of [`Table::lookup_lanes`] only: √G(x)/G′(x) per lane, and whether x
+    /// was inside the table; the coefficients from `kept` if every lane is in its kept
+    /// interval, else gathered (half of them, and `kept` unchanged).
     #[inline(always)]
-    pub(crate) fn ratio_lanes<const B: usize>(self, x: &[f64; B]) -> ([f64; B], [bool; B]) {
+    pub(crate) fn ratio_lanes<const B: usize>(
+        self,
+        x: &[f64; B],
+        kept: &LaneIntervals<B>,
+    ) -> ([f64; B], [bool; B]) {
         let points = Self::points(x);
-        (self.interpolant(&points, 1), points.inside)
+        let ratio = if kept.holds(&points) {
+            estrin(&kept.c[1], &points.t)
+        } else {
+            estrin(&self.gather(&points, 1), &points.t)
+        };
+        (ratio, points.inside)
     }
 
     /// The lanes' intervals and local variables, as [`Table::lookup`] computes them.
@@ -147,10 +211,10 @@ impl Table {
         p
     }
 
-    /// Interpolant `f` (0: √G/x, 1: √G/G′) at the lanes, by Estrin's scheme as in
-    /// [`Table::lookup`]; one gather per coefficient.
+    /// The coefficients of interpolant `f` (0: √G/x, 1: √G/G′) in each lane's interval; one
+    /// gather per coefficient.
     #[inline(always)]
-    fn interpolant<const B: usize>(self, p: &LanePoints<B>, f: usize) -> [f64; B] {
+    fn gather<const B: usize>(self, p: &LanePoints<B>, f: usize) -> [[f64; B]; DEGREE + 1] {
         let f = f.min(1);
         let mut c = [[0.0; B]; DEGREE + 1];
         for (k, ck) in c.iter_mut().enumerate() {
@@ -158,18 +222,29 @@ impl Table {
                 ck[i] = self.0[p.index[i]][k][f];
             }
         }
-        let mut v = [0.0; B];
-        for i in 0..B {
-            let t = p.t[i];
-            let t2 = t * t;
-            let t4 = t2 * t2;
-            let low = c[0][i] + c[1][i] * t;
-            let mid = c[2][i] + c[3][i] * t;
-            let high = c[4][i] + c[5][i] * t;
-            v[i] = (low + t2 * mid) + t4 * high;
-        }
-        v
+        c
     }
+}
+
+/// An interpolant with coefficients `c` at the lanes' local variables `t`, by Estrin's
+/// scheme as in [`Table::lookup`].
+#[allow(
+    clippy::needless_range_loop,
+    reason = "lane loops index several arrays at once; the indexed form is what vectorizes"
+)]
+#[inline(always)]
+fn estrin<const B: usize>(c: &[[f64; B]; DEGREE + 1], t: &[f64; B]) -> [f64; B] {
+    let mut v = [0.0; B];
+    for i in 0..B {
+        let t = t[i];
+        let t2 = t * t;
+        let t4 = t2 * t2;
+        let low = c[0][i] + c[1][i] * t;
+        let mid = c[2][i] + c[3][i] * t;
+        let high = c[4][i] + c[5][i] * t;
+        v[i] = (low + t2 * mid) + t4 * high;
+    }
+    v
 }
 
 /// Every handle points to the one table.
@@ -385,10 +460,17 @@ mod tests {
             -0.1,
             f64::NAN,
         ];
+        // One `kept` throughout: every chunk but the first starts from another chunk's
+        // intervals, and the ratio is read from the kept coefficients or gathered.
+        let mut kept = LaneIntervals::new();
         for chunk in xs.chunks(4) {
             let mut x = [0.0; 4];
             x[..chunk.len()].copy_from_slice(chunk);
-            let (g, ratio, inside) = table.lookup_lanes(&x);
+            let (stale, _) = table.ratio_lanes(&x, &kept);
+            let (g, ratio, inside) = table.lookup_lanes(&x, &mut kept);
+            let (fresh, _) = table.ratio_lanes(&x, &kept);
+            assert_eq!(stale.map(f64::to_bits), ratio.map(f64::to_bits));
+            assert_eq!(fresh.map(f64::to_bits), ratio.map(f64::to_bits));
             for i in 0..4 {
                 match table.lookup(x[i]) {
                     Some((g1, r1)) => {
@@ -402,10 +484,29 @@ mod tests {
                 }
             }
         }
+        // Nearby points share their interval (the kept coefficients are read), far ones do
+        // not (gathered again).
+        let mut kept = LaneIntervals::new();
         for x in dense().step_by(997) {
-            let (g, ratio, _) = table.lookup_lanes(&[x]);
-            assert_eq!(Some((g[0], ratio[0])), table.lookup(x), "x = {x}");
+            for x in [x, x + 1e-9, x * (1.0 + 1e-12)] {
+                let (g, ratio, _) = table.lookup_lanes(&[x], &mut kept);
+                assert_eq!(Some((g[0], ratio[0])), table.lookup(x), "x = {x}");
+                let (ratio, _) = table.ratio_lanes(&[x + 1e-10], &kept);
+                assert_eq!(
+                    Some(ratio[0]),
+                    table.lookup(x + 1e-10).map(|v| v.1),
+                    "x = {x}"
+                );
+            }
         }
+        // A forgotten lane is gathered again.
+        let mut kept = LaneIntervals::new();
+        let (_, before, _) = table.lookup_lanes(&[3.0, 3.0], &mut kept);
+        kept.forget(1);
+        kept.forget(7);
+        assert_eq!(kept.index[1], usize::MAX);
+        let (_, after, _) = table.lookup_lanes(&[3.0, 3.0], &mut kept);
+        assert_eq!(before.map(f64::to_bits), after.map(f64::to_bits));
     }
 
     #[test]

@@ -5,8 +5,8 @@
 //! [`lockstep`](super::lockstep) overlaps the lanes' dependency chains, but its arithmetic is
 //! scalar. Here every quantity of the loop is stored by blocks of `B` lanes
 //! (`Vec<[f64; B]>`), and every step — the plant's table evaluation
-//! ([`ipmc_plant::Plant::output_and_gain_lanes`], [`ipmc_plant::Plant::gain_lanes`], with
-//! its coefficients gathered), the four RK4 stages (kept in registers, block by block), the
+//! ([`ipmc_plant::Plant::shape_lanes`], [`ipmc_plant::Plant::ratio_lanes`], with its
+//! coefficients gathered, times each lane's plant coefficients), the four RK4 stages (kept in registers, block by block), the
 //! sensor and the actuator, the controller's law with its s^{p/q}
 //! ([`ismc::OddPower::apply_lanes`]) and the metrics — is written as the same scalar operation
 //! on each lane of a block, in the same order as the scalar kernel, without fused
@@ -22,7 +22,7 @@
 //! place and the freed slot becomes a copy of lane 0, so the live lanes stay packed at the
 //! front and a block of only copies is no longer computed. Finishing costs a mask test per
 //! block and period. But a block costs the same however few of its lanes live, which is why
-//! [`SimdPath::Auto`] sends only batches of a whole block or more here.
+//! [`SimdPath::Auto`] sends only batches of [`SimdPath::AUTO_MIN_LANES`] or more here.
 //!
 //! Which batches run here: the IPMC's [`TruePlant`] with an ISMC-RRCF (fixed boundary layer)
 //! or PID controller on every lane, all lanes sharing the controller's options. Anything else
@@ -37,6 +37,8 @@
 use super::{
     Accumulator, ClosedLoop, Cutoff, Divergence, ONSET_WINDOW, Outcome, Run, collect_runs, diverged,
 };
+use ipmc_plant::model::LaneIntervals;
+
 use crate::{AnyController, IsmcRrcf, Pid, Signal, TruePlant};
 
 /// Which kernel runs a batch of simulations in lockstep. Every choice gives the same bits;
@@ -44,10 +46,10 @@ use crate::{AnyController, IsmcRrcf, Pid, Signal, TruePlant};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[non_exhaustive]
 pub enum SimdPath {
-    /// The vector kernel where it is measured faster: for a batch of at least one whole
-    /// block ([`InstructionSet::lanes`]) of [`InstructionSet::preferred`]; smaller batches
-    /// (the paper's tuning runs batches of 5) run on the scalar lockstep, whose cost falls
-    /// with every lane that finishes, where a block's does not (`docs/PERFORMANCE.md`).
+    /// The vector kernel where it is measured faster: for a batch of at least
+    /// [`SimdPath::AUTO_MIN_LANES`] lanes, on [`InstructionSet::preferred`]; smaller batches
+    /// run on the scalar lockstep, whose cost falls with every lane that finishes, where a
+    /// block's does not (`docs/PERFORMANCE.md`).
     #[default]
     Auto,
     /// The vector kernel's portable build (the baseline instruction set, as on a CPU without
@@ -58,6 +60,14 @@ pub enum SimdPath {
     Force(InstructionSet),
     /// The scalar lockstep for every batch.
     Scalar,
+}
+
+impl SimdPath {
+    /// The smallest batch [`SimdPath::Auto`] runs on the vector kernel: half a block of 16
+    /// (AVX-512) or a whole block of 8 (the portable build). On the machine of
+    /// `docs/PERFORMANCE.md` the tuning's batches of 7 and 10 ran faster on the vector kernel,
+    /// batches of 4 slower, 5 about the same.
+    pub const AUTO_MIN_LANES: usize = 8;
 }
 
 /// The instruction set a vector kernel is built for, and its lanes per block.
@@ -104,10 +114,7 @@ impl InstructionSet {
     #[must_use]
     pub fn of(path: SimdPath, lanes: usize) -> Option<Self> {
         match path {
-            SimdPath::Auto => {
-                let preferred = Self::preferred();
-                (lanes >= preferred.lanes()).then_some(preferred)
-            }
+            SimdPath::Auto => (lanes >= SimdPath::AUTO_MIN_LANES).then(Self::preferred),
             SimdPath::Portable => Some(Self::Portable),
             SimdPath::Force(isa) => Some(if isa.is_supported() {
                 isa
@@ -159,9 +166,57 @@ pub(crate) fn lockstep<R: Signal, D: Signal>(
     cutoffs: &[Option<Cutoff>],
 ) -> Option<Vec<Run>> {
     let isa = InstructionSet::of(closed_loop.simd, controllers.len())?;
+    let plants = Plants {
+        of: std::slice::from_ref(&closed_loop.plant),
+        groups: &[],
+    };
     match Batch::of(controllers)? {
-        Batch::IsmcRrcf(mut c) => dispatch(isa, closed_loop, &mut c, cutoffs),
-        Batch::Pid(mut c) => dispatch(isa, closed_loop, &mut c, cutoffs),
+        Batch::IsmcRrcf(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
+        Batch::Pid(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
+    }
+}
+
+/// A batch whose lanes run on different plants: lane j runs `controllers[j]` on `plants[j]`,
+/// with everything else (grid, signals, stages) of `closed_loop`, whose own plant is unused.
+/// Lanes in the same group end together: when one is abandoned, the others of its group end
+/// in the same period as abandoned too, each with its own partial criterion as the lower
+/// bound. Each lane that is not ended by its group is bit-identical to a run on its own
+/// plant. `None` if the batch has no vector form (as [`lockstep`]), if `closed_loop` says
+/// [`SimdPath::Scalar`], or if the lists' lengths differ.
+pub(crate) fn lockstep_plants<R: Signal, D: Signal>(
+    closed_loop: &ClosedLoop<R, D, TruePlant>,
+    plants: &[TruePlant],
+    groups: &[usize],
+    controllers: &mut [AnyController],
+    cutoffs: &[Option<Cutoff>],
+) -> Option<Vec<Run>> {
+    let n = controllers.len();
+    if plants.len() != n || groups.len() != n {
+        return None;
+    }
+    // Lanes of one candidate over its samples end together, not one by one: the vector
+    // kernel for any batch on `Auto`.
+    let isa = InstructionSet::of(closed_loop.simd, n.max(SimdPath::AUTO_MIN_LANES))?;
+    let plants = Plants { of: plants, groups };
+    match Batch::of(controllers)? {
+        Batch::IsmcRrcf(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
+        Batch::Pid(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
+    }
+}
+
+/// The plant of each lane (one for all if there is one) and each lane's group (none if empty).
+#[derive(Clone, Copy)]
+pub(crate) struct Plants<'a> {
+    of: &'a [TruePlant],
+    groups: &'a [usize],
+}
+
+impl Plants<'_> {
+    fn get(&self, j: usize) -> &TruePlant {
+        match self.of {
+            [one] => one,
+            many => &many[j.min(many.len() - 1)],
+        }
     }
 }
 
@@ -224,6 +279,7 @@ impl<R: Signal, D: Signal> ClosedLoop<R, D, TruePlant> {
 pub(crate) fn dispatch<R: Signal, D: Signal, L: VectorLaw>(
     isa: InstructionSet,
     closed_loop: &ClosedLoop<R, D, TruePlant>,
+    plants: Plants<'_>,
     controllers: &mut [L],
     cutoffs: &[Option<Cutoff>],
 ) -> Option<Vec<Run>> {
@@ -234,10 +290,14 @@ pub(crate) fn dispatch<R: Signal, D: Signal, L: VectorLaw>(
         controller.reset(ts);
     }
     let n = controllers.len();
+    if plants.of.is_empty() {
+        return None;
+    }
     macro_rules! kernel {
         ($b:literal) => {
             Kernel::<$b, R, D, L> {
                 closed_loop,
+                plants,
                 lanes: L::lanes::<$b>(controllers)?,
                 n,
                 cutoffs,
@@ -267,6 +327,7 @@ pub(crate) fn dispatch<R: Signal, D: Signal, L: VectorLaw>(
 /// it is compiled for that instruction set).
 struct Kernel<'a, const B: usize, R, D, L: VectorLaw> {
     closed_loop: &'a ClosedLoop<R, D, TruePlant>,
+    plants: Plants<'a>,
     lanes: L::Lanes<B>,
     n: usize,
     cutoffs: &'a [Option<Cutoff>],
@@ -279,6 +340,7 @@ impl<const B: usize, R: Signal, D: Signal, L: VectorLaw> Kernel<'_, B, R, D, L> 
     fn run(self) -> Vec<Run> {
         let Self {
             closed_loop,
+            plants,
             lanes,
             n,
             cutoffs,
@@ -286,9 +348,9 @@ impl<const B: usize, R: Signal, D: Signal, L: VectorLaw> Kernel<'_, B, R, D, L> 
             stages,
         } = self;
         if stages {
-            kernel::<B, true, R, D, L>(closed_loop, lanes, n, cutoffs, criterion)
+            kernel::<B, true, R, D, L>(closed_loop, plants, lanes, n, cutoffs, criterion)
         } else {
-            kernel::<B, false, R, D, L>(closed_loop, lanes, n, cutoffs, criterion)
+            kernel::<B, false, R, D, L>(closed_loop, plants, lanes, n, cutoffs, criterion)
         }
     }
 }
@@ -389,6 +451,8 @@ pub(crate) fn integration_allowed<const B: usize>(
 struct Loop<const B: usize> {
     /// The caller's index of each live lane.
     slots: Vec<usize>,
+    /// The group of each live lane (`usize::MAX`: none).
+    groups: Vec<usize>,
     /// Live lanes (the first `live` lanes; the rest of the last block are copies of lane 0).
     live: usize,
     x: Blocks<B>,
@@ -402,6 +466,11 @@ struct Loop<const B: usize> {
     gain: Blocks<B>,
     /// The cutoff of each lane (+∞: none).
     limit: Blocks<B>,
+    /// Each lane's plant: N(x) = n·√G, K(x) = k·√G/G′, a, and the output uncertainty Δ.
+    n_coeff: Blocks<B>,
+    k_coeff: Blocks<B>,
+    a: Blocks<B>,
+    delta: Blocks<B>,
     e2: Blocks<B>,
     abs_e: Blocks<B>,
     t_abs_e: Blocks<B>,
@@ -411,6 +480,8 @@ struct Loop<const B: usize> {
     overshoot: Blocks<B>,
     /// Per disturbance onset, the peak |e| of each lane.
     peaks: Vec<Blocks<B>>,
+    /// Per block, the table intervals its lanes were last evaluated in.
+    intervals: Vec<LaneIntervals<B>>,
 }
 
 impl<const B: usize> Loop<B> {
@@ -427,6 +498,10 @@ impl<const B: usize> Loop<B> {
             &mut self.command,
             &mut self.gain,
             &mut self.limit,
+            &mut self.n_coeff,
+            &mut self.k_coeff,
+            &mut self.a,
+            &mut self.delta,
             &mut self.e2,
             &mut self.abs_e,
             &mut self.t_abs_e,
@@ -439,6 +514,9 @@ impl<const B: usize> Loop<B> {
         }
         for v in &mut self.peaks {
             copy(v, from, to);
+        }
+        if let Some(kept) = self.intervals.get_mut(to / B) {
+            kept.forget(to % B);
         }
     }
 
@@ -465,6 +543,7 @@ impl<const B: usize> Loop<B> {
 #[inline(always)]
 fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw>(
     cl: &ClosedLoop<R, D, TruePlant>,
+    plants: Plants<'_>,
     mut law: L::Lanes<B>,
     n: usize,
     cutoffs: &[Option<Cutoff>],
@@ -475,13 +554,20 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
     let h = ts / f64::from(substeps);
     let half = 0.5 * h;
     let sixth = h / 6.0;
-    let plant = cl.plant.plant();
-    let a = plant.a();
-    let delta = cl.plant.output_uncertainty();
+    // The table is the same for every plant; each lane's coefficients are its own.
+    let table = plants.get(0).plant();
     let onsets = &cl.onsets;
     let zeros = || blocks::<B>((0..n).map(|_| 0.0));
+    let per_lane = |f: fn(&TruePlant) -> f64| blocks::<B>((0..n).map(|j| f(plants.get(j))));
     let mut lp = Loop::<B> {
         slots: (0..n).collect(),
+        groups: (0..n)
+            .map(|j| plants.groups.get(j).copied().unwrap_or(usize::MAX))
+            .collect(),
+        n_coeff: per_lane(|p| p.plant().output_coefficient()),
+        k_coeff: per_lane(|p| p.plant().gain_coefficient()),
+        a: per_lane(|p| p.plant().a()),
+        delta: per_lane(TruePlant::output_uncertainty),
         live: n,
         x: zeros(),
         u: zeros(),
@@ -503,6 +589,7 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
         peak_u: zeros(),
         overshoot: zeros(),
         peaks: onsets.iter().map(|_| zeros()).collect(),
+        intervals: vec![LaneIntervals::new(); n.div_ceil(B).max(1)],
     };
     let mut runs: Vec<Option<Run>> = (0..n).map(|_| None).collect();
     // The reference's level and the sign of its last change: shared by all lanes.
@@ -520,8 +607,10 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
                 lp.copy_lane(last, j);
                 law.copy_lane(last, j);
                 lp.slots[j] = lp.slots[last];
+                lp.groups[j] = lp.groups[last];
             }
             lp.slots.pop();
+            lp.groups.pop();
             lp.live = last;
         };
     // After lanes left: the slots past the live lanes become copies of lane 0 again.
@@ -566,13 +655,21 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
         let mut bad_command = false;
         for b in 0..lp.blocks() {
             let x = lp.x[b];
-            let [output, gain, sqrt_g] = plant.output_and_gain_lanes(&x);
+            let [sqrt_g, ratio] = table.shape_lanes(&x, &mut lp.intervals[b]);
+            let (n_coeff, k_coeff, delta) = (lp.n_coeff[b], lp.k_coeff[b], lp.delta[b]);
+            let mut y = [0.0; B];
+            let mut gain = [0.0; B];
+            for i in 0..B {
+                let output = n_coeff[i] * sqrt_g[i];
+                gain[i] = k_coeff[i] * ratio[i];
+                // y = N(x) + Δ·√G(x), and exactly N(x) without uncertainty.
+                y[i] = if delta[i] == 0.0 {
+                    output
+                } else {
+                    output + delta[i] * sqrt_g[i]
+                };
+            }
             lp.gain[b] = gain;
-            let y: [f64; B] = if delta == 0.0 {
-                output
-            } else {
-                core::array::from_fn(|i| output[i] + delta * sqrt_g[i])
-            };
             lp.y[b] = y;
             let (measured, lower, upper) = if STAGES {
                 let (lower, upper) = limits(cl, &lp.u[b], ts);
@@ -667,10 +764,28 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
             }
         }
         if over {
+            let mut ended = Vec::new();
             let mut j = 0;
             while j < lp.live {
                 let partial = partial_of(&lp, j / B, criterion)[j % B] * ts;
                 if partial > lp.limit[j / B][j % B] {
+                    if lp.groups[j] != usize::MAX {
+                        ended.push(lp.groups[j]);
+                    }
+                    let outcome = Outcome::Abandoned {
+                        t,
+                        lower_bound: partial,
+                    };
+                    finish(&mut lp, &mut law, j, outcome, k + 1);
+                } else {
+                    j += 1;
+                }
+            }
+            // The rest of an abandoned lane's group ends with it.
+            let mut j = 0;
+            while !ended.is_empty() && j < lp.live {
+                if ended.contains(&lp.groups[j]) {
+                    let partial = partial_of(&lp, j / B, criterion)[j % B] * ts;
                     let outcome = Outcome::Abandoned {
                         t,
                         lower_bound: partial,
@@ -706,35 +821,37 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
             let mut outside = false;
             for b in 0..lp.blocks() {
                 let (x, u) = (lp.x[b], lp.u[b]);
-                let g1 = if j > 0 {
-                    plant.gain_lanes(&x)
-                } else {
-                    lp.gain[b]
+                let (k_coeff, a) = (lp.k_coeff[b], lp.a[b]);
+                let kept = &lp.intervals[b];
+                let gain = |s: &[f64; B]| -> [f64; B] {
+                    let ratio = table.ratio_lanes(s, kept);
+                    core::array::from_fn(|i| k_coeff[i] * ratio[i])
                 };
+                let g1 = if j > 0 { gain(&x) } else { lp.gain[b] };
                 let mut k1 = [0.0; B];
                 let mut s1 = [0.0; B];
                 for i in 0..B {
-                    k1[i] = g1[i] * (a * u[i] - x[i]) + d1;
+                    k1[i] = g1[i] * (a[i] * u[i] - x[i]) + d1;
                     s1[i] = x[i] + half * k1[i];
                 }
-                let g2 = plant.gain_lanes(&s1);
+                let g2 = gain(&s1);
                 let mut k2 = [0.0; B];
                 let mut s2 = [0.0; B];
                 for i in 0..B {
-                    k2[i] = g2[i] * (a * u[i] - s1[i]) + d2;
+                    k2[i] = g2[i] * (a[i] * u[i] - s1[i]) + d2;
                     s2[i] = x[i] + half * k2[i];
                 }
-                let g3 = plant.gain_lanes(&s2);
+                let g3 = gain(&s2);
                 let mut k3 = [0.0; B];
                 let mut s3 = [0.0; B];
                 for i in 0..B {
-                    k3[i] = g3[i] * (a * u[i] - s2[i]) + d2;
+                    k3[i] = g3[i] * (a[i] * u[i] - s2[i]) + d2;
                     s3[i] = x[i] + h * k3[i];
                 }
-                let g4 = plant.gain_lanes(&s3);
+                let g4 = gain(&s3);
                 let mut next = [0.0; B];
                 for i in 0..B {
-                    let k4 = g4[i] * (a * u[i] - s3[i]) + d4;
+                    let k4 = g4[i] * (a[i] * u[i] - s3[i]) + d4;
                     next[i] = x[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4);
                 }
                 // Any stage state outside the domain, counted without branches.
@@ -755,7 +872,7 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
             }
             if outside {
                 retire_outside::<B, L>(
-                    &cl.plant,
+                    plants,
                     &mut lp,
                     &mut law,
                     &mut finish,
@@ -838,7 +955,7 @@ fn partial_of<const B: usize>(lp: &Loop<B>, b: usize, criterion: crate::Criterio
 #[inline(never)]
 #[cold]
 fn retire_outside<const B: usize, L: VectorLaw>(
-    plant: &TruePlant,
+    plants: Plants<'_>,
     lp: &mut Loop<B>,
     law: &mut L::Lanes<B>,
     finish: &mut impl FnMut(&mut Loop<B>, &mut L::Lanes<B>, usize, Outcome, usize),
@@ -852,9 +969,125 @@ fn retire_outside<const B: usize, L: VectorLaw>(
         if inside(x) {
             j += 1;
         } else {
-            let reason = crate::ContinuousPlant::domain_error(plant, &x);
+            let reason = crate::ContinuousPlant::domain_error(plants.get(lp.slots[j]), &x);
             finish(lp, law, j, diverged(t, reason), periods);
         }
     }
     repad(lp, law);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ControllerConfig, ControllerKind, Criterion, Evaluator, Scenario};
+
+    /// The robust scenario's first `n` samples, 8 s long, each on `path`.
+    fn samples(n: usize, path: SimdPath) -> Vec<Evaluator> {
+        let mut scenario =
+            Scenario::from_toml_str(include_str!("../../scenarios/robust.toml"), "robust.toml")
+                .unwrap();
+        scenario.simulation.horizon = 8.0;
+        scenario.controller = ControllerConfig::new(
+            ControllerKind::IsmcRrcf,
+            vec![42.02, 90.68, 0.89, 0.34, 0.0013],
+        );
+        let set = scenario.uncertainty_set.clone().unwrap();
+        (0..n)
+            .map(|i| set.apply(i, &scenario).evaluator().unwrap().with_simd(path))
+            .collect()
+    }
+
+    const GAINS: [[f64; 5]; 3] = [
+        [42.02, 90.68, 0.89, 0.34, 0.0013],
+        [22.76, 48.87, 0.074, 0.1, 0.001],
+        [7.44, 45.02, 0.60, 0.1, 0.001],
+    ];
+
+    /// Lane (g, s) runs gains g on sample s; group g. Returns the runs of the batch.
+    fn batch(evaluators: &[Evaluator], limits: &[f64]) -> Option<Vec<Run>> {
+        let mut controllers = Vec::new();
+        let (mut plants, mut groups, mut cutoffs) = (Vec::new(), Vec::new(), Vec::new());
+        for (g, gains) in GAINS.iter().enumerate() {
+            for e in evaluators {
+                controllers.push(e.controller(gains).unwrap());
+                plants.push(*e.closed_loop().plant());
+                groups.push(g);
+                cutoffs.push(Some(Cutoff::new(Criterion::Ise, limits[g]).unwrap()));
+            }
+        }
+        lockstep_plants(
+            evaluators[0].closed_loop(),
+            &plants,
+            &groups,
+            &mut controllers,
+            &cutoffs,
+        )
+    }
+
+    /// Each lane alone on the scalar lockstep, with its cutoff.
+    fn alone(evaluators: &[Evaluator], limits: &[f64]) -> Vec<Run> {
+        let mut runs = Vec::new();
+        for (g, gains) in GAINS.iter().enumerate() {
+            for e in evaluators {
+                let e = e.clone().with_simd(SimdPath::Scalar);
+                let mut c = [e.controller(gains).unwrap()];
+                let cutoff = Some(Cutoff::new(Criterion::Ise, limits[g]).unwrap());
+                runs.extend(e.evaluate_lockstep(&mut c, &[cutoff]));
+            }
+        }
+        runs
+    }
+
+    #[test]
+    fn lanes_on_their_own_plants_match_runs_alone_and_groups_end_together() {
+        let n = 6;
+        let scalar = samples(n, SimdPath::Scalar);
+        // Limits: none reached, one that ends a lane of group 1 part-way, none.
+        let full = alone(&scalar, &[f64::INFINITY; 3]);
+        let ise = |j: usize| full[j].metrics.ise;
+        let limits = [1.0, 0.5 * (n..2 * n).map(ise).fold(0.0, f64::max), 1.0];
+        let expected = alone(&scalar, &limits);
+        assert!(
+            expected[n..2 * n]
+                .iter()
+                .any(|r| matches!(r.outcome, Outcome::Abandoned { .. })),
+            "the limit ends a lane of group 1"
+        );
+        for path in [
+            SimdPath::Portable,
+            SimdPath::Force(InstructionSet::Avx512),
+            SimdPath::Auto,
+        ] {
+            let runs = batch(&samples(n, path), &limits).unwrap();
+            assert_eq!(runs.len(), 3 * n);
+            // Groups 0 and 2: every lane as alone, bit for bit.
+            for j in (0..n).chain(2 * n..3 * n) {
+                assert_eq!(
+                    format!("{:?}", runs[j]),
+                    format!("{:?}", expected[j]),
+                    "{path:?}, lane {j}"
+                );
+            }
+            // Group 1 ends in the period its first lane is abandoned.
+            let first = expected[n..2 * n]
+                .iter()
+                .filter_map(|r| match r.outcome {
+                    Outcome::Abandoned { t, .. } => Some(t),
+                    _ => None,
+                })
+                .fold(f64::INFINITY, f64::min);
+            for j in n..2 * n {
+                match runs[j].outcome {
+                    Outcome::Abandoned { t, lower_bound } => {
+                        assert_eq!(t, first, "{path:?}, lane {j}");
+                        assert!(lower_bound <= full[j].metrics.ise, "{path:?}, lane {j}");
+                        assert!(lower_bound > 0.0);
+                    }
+                    ref other => panic!("{path:?}, lane {j}: {other:?}"),
+                }
+            }
+        }
+        // The scalar path has no vector batch.
+        assert!(batch(&scalar, &limits).is_none());
+    }
 }
