@@ -248,6 +248,12 @@ fn scaling_row(
 
 /// CPU seconds this process has used so far, all threads (`/proc/self/stat` utime + stime,
 /// in USER_HZ = 100 ticks); `None` where that file does not exist.
+/// The batches of one generation of the default tuning (`TuneSettings::default`).
+fn batches_per_generation() -> usize {
+    let settings = TuneSettings::default();
+    settings.particles.div_ceil(settings.batch_size.max(1))
+}
+
 fn cpu_seconds() -> Option<f64> {
     let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
     // The command name may hold spaces; the fields after its closing parenthesis are fixed.
@@ -511,8 +517,10 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             verdict(speedup >= 1.8)
         ),
         format!(
-            "work balance of the 4 batches per generation over 2 threads (from the periods each batch simulated): speed-up bound {:.2}× for rayon's static halves, {:.2}× for the best schedule",
-            balance.halves, balance.best
+            "work balance of the {} batches per generation over 2 threads (from the periods each batch simulated): speed-up bound {:.2}× for rayon's static halves, {:.2}× for the best schedule",
+            batches_per_generation(),
+            balance.halves,
+            balance.best
         ),
         format!(
             "simulations/s: {:.0} on {threads} threads, {:.0} on 1",
@@ -785,7 +793,7 @@ fn document(d: &Document<'_>) -> String {
          | Full tuning, ISMC-RRCF 20 × 200 ({} simulations of 50 s), {threads} threads | {:.2} s{} | ≤ 5 s | {} |\n\
          | Full tuning, 1 thread (`scenarios::run_swarm`, recording each batch's work) | {:.2} s{} | | |\n\
          | Speed-up 1 → {threads} threads | {speedup:.2}× | ≥ 1.8× | {} |\n\
-         | Speed-up bound from the work balance (4 batches per generation: static halves / best schedule) | {:.2}× / {:.2}× | | |\n\
+         | Speed-up bound from the work balance ({} batches per generation: static halves / best schedule) | {:.2}× / {:.2}× | | |\n\
          | Simulations/s, {threads} threads | {:.0} | | |\n\
          | ns per control period, ISMC-RRCF, one thread, 5 lanes in lockstep | {ismc:.1} ({:.2} ms per 50-s simulation) | ≤ 80 ns (≤ 4 ms) | {} |\n\
          | Floor: the same loop without controller logic | {:.1} ns | | |\n\
@@ -798,6 +806,7 @@ fn document(d: &Document<'_>) -> String {
         one.wall_seconds,
         cpu_note(d.one),
         verdict(speedup >= 1.8),
+        batches_per_generation(),
         d.balance.halves,
         d.balance.best,
         two.evaluations as f64 / two.wall_seconds,
@@ -868,8 +877,9 @@ fn document(d: &Document<'_>) -> String {
     let _ = writeln!(
         s,
         "\n## Kernels, lanes and instruction sets\n\n\
-         ns per control period and lane, ISMC-RRCF with the tuned gains on the paper's 50-s run, \
-         one lockstep of that many lanes on one thread, best of {KERNEL_ROUNDS} interleaved rounds. \
+         ns per control period and lane, ISMC-RRCF on the paper's 50-s run, one lockstep of \
+         that many lanes on one thread, the lanes' gains spread ±15 % around the tuned gains \
+         (k, ξ, μ; `xtask/src/bench/kernels.rs`), best of {KERNEL_ROUNDS} interleaved rounds. \
          The scalar lockstep computes lane by lane; the vector kernel (`scenarios::SimdPath`) \
          computes blocks of {} lanes ({}) or {} (AVX2 and the portable build), and every kernel \
          gives the same bits (`crates/scenarios/tests/vector.rs`). A block costs the same \
@@ -896,8 +906,9 @@ fn document(d: &Document<'_>) -> String {
          on) and {threads} threads, best of two, on the scalar lockstep and on the vector kernel \
          ({}, forced with `SimdPath::Force`). Early abandon empties the lanes of a batch one by \
          one, which the scalar lockstep turns into saved work and a vector block does not, so \
-         `SimdPath::Auto` keeps batches smaller than a block on the scalar lockstep. The result \
-         does not depend on either choice.\n\n\
+         `SimdPath::Auto` keeps batches of fewer than `SimdPath::AUTO_MIN_LANES` (8) on the \
+         scalar lockstep; the default batch is 10 (`TuneSettings::default`). The result does \
+         not depend on either choice.\n\n\
          | Batch size | Scalar lockstep [s] | Vector kernel [s] |\n|---|---|---|",
         InstructionSet::preferred().name()
     );
@@ -985,10 +996,11 @@ Each step below was measured before it stayed (instruction counts from \
 `valgrind --tool=callgrind` of five lanes of the paper run, which do not depend on what else \
 the machine is doing, and best-of-N wall times). The figures before this work (102 ns per \
 period, 11.2 s for the full tuning on two threads) are this file at commit eb78e43.\n\n\
-- **Lockstep.** `TuningFitness::cost_batch` runs each PSO batch (5 particles; four batches \
-split over two threads) through `ClosedLoop::evaluate_lockstep`: the simulations advance period \
-by period and stage by stage together, so the CPU overlaps their independent dependency chains \
-(the lanes table above). Finished lanes (abandoned or \
+- **Lockstep.** `TuningFitness::cost_batch` runs each PSO batch (10 particles by default; two \
+batches split over two threads) in lockstep: the simulations advance period by period and \
+stage by stage together, so the CPU overlaps their independent dependency chains (the lanes \
+table above), on the scalar lockstep (`ClosedLoop::evaluate_lockstep`) or, for batches of 8 \
+or more, on the vector kernel below. Finished lanes (abandoned or \
 diverged) leave the loop at once. The path is monomorphized on the controller type. \
 `tests/lockstep.rs` holds it to the plain `ClosedLoop::run` sample by sample (1e-9) for every \
 controller.\n\
@@ -1018,18 +1030,34 @@ under `pulp`'s run-time dispatch so the compiler vectorizes it for AVX-512 or AV
 inlined and ran as scalar code), one gather per coefficient with provably in-range indices, \
 only K(x) in the RK4 stages (half the table work), the four stages in registers block by \
 block, and blocks of 16 lanes with AVX-512 (about 35 ns per lane-period at 16 and 32 lanes, \
-against about 50 for blocks of 8 and for the scalar lockstep). What did not pay: copying each \
-lane's interval row instead of gathering (slower), the AVX2 build against the portable one \
-(slower here, its gathers), and the kernel for the tuner's batches: early abandon empties a \
-batch lane by lane, and a block costs the same until its last lane ends, so `SimdPath::Auto` \
-keeps batches smaller than a block on the scalar lockstep (the batch table above). The \
-remaining cost per lane-period is the gathers (a quarter of the profile) and the table and \
-odd-power arithmetic; the targets of ≤ 12 ns and ≤ 1.5 s need the loop's arithmetic to shrink, \
-not only to widen.\n\
+against about 50 for blocks of 8 and for the scalar lockstep, before the next two steps). Then \
+two loops that the compiler had left scalar: the metrics, stored through the blocks of \
+separate vectors it could not prove apart (now updated on local copies), and the RK4 \
+step's domain flags with their branchy select (now counted without branches, the rare select \
+out of line): about 30 % less time per lane-period (interleaved runs of 32 lanes of the same \
+gains on a loaded machine, best of 5 each). Then the kept intervals \
+(`ipmc_plant::model::LaneIntervals`): a block's table coefficients stay in a small buffer \
+and are read from there, instead of gathered, while every lane's state stays in the interval \
+it was last evaluated in, which is almost always the case from one RK4 stage to the next and \
+from one period to the next; the gathers had been nearly half of the profile, and this took \
+about a quarter off per lane-period, measured the same way (the same bits: the coefficients \
+are the table's). What \
+did not pay: copying each lane's interval row instead of gathering (slower), and the AVX2 \
+build against the portable one (slower here, its gathers). Early abandon empties a batch lane \
+by lane, and a block costs the same until its last lane ends, so `SimdPath::Auto` keeps \
+batches of fewer than 8 on the scalar lockstep (the batch table above).\n\
 - **Robust races** (`crates/scenarios/src/robust.rs`): the samples of a robust candidate run \
 worst first, in the order the global best's sample costs give (fixed per generation, so it \
 does not depend on the threads), each sample's cost kept at its index so that a completed \
 candidate costs the same bits in any order.\n\
+- **Robust samples side by side.** One at a time, the samples after the first ran for the \
+few candidates of a batch still in the race, one or two lanes, where a lockstep is slowest \
+(the lanes table). Under the worst case a sample's cutoff does not change as the others \
+complete, so after the first sample every remaining sample of every candidate runs at once: \
+one batch on the vector kernel with each lane on its own sample's plant (per-lane \
+coefficients of N, K and a, and Δ), a candidate's lanes one group that ends together when \
+one of them passes its cutoff. A candidate whose lanes all complete steps through the race \
+as before, so costs and tuned gains are bit-identical to one at a time (the robust table).\n\
 - **Serial generations for cheap fitness** (`crates/pso/src/solver.rs`, `Parallelism::Auto`): \
 a generation measured below the hand-off threshold runs on the calling thread with no rayon \
 call; the same batches either way.\n\
@@ -1042,12 +1070,13 @@ the reference and disturbance precomputed for the run, so a finished lane takes 
 particle at once and both threads share one queue per generation): the per-lane bookkeeping \
 cost more per period than the better balance saved, in alternating runs against this code.\n\n\
 ## What the profile shows\n\n\
-`perf record` of a one-thread tuning (`scenarios tune --threads 1`): 70 % in the inlined \
-lockstep loop (the four table evaluations per period and the RK4 stages; the hottest \
-instructions are the domain-flag compares that wait on each stage's result, i.e. the stage \
-chains' latency), 25 % in the ISMC law with its odd power (`FirstOrderIsmc::numerator`), 4 % \
-evaluating the reference and disturbance waveforms (once per period for all lanes). No libm \
-function is left in the profile. The two-thread wall time depends on how evenly the four \
-batches of a generation split (the balance bound above) and on other processes: a process that \
-holds one core for part of the run stalls every generation's second half, which is why the \
-full tunings are run in interleaved rounds and the fastest is kept.\n";
+`perf record -e cpu-clock` of the vector kernel (AVX-512, 32 lanes with spread gains, a \
+throwaway example): 91 % in the inlined kernel and flat, no line above 7 %. The largest are \
+the kept-interval checks (about 10 %: the first instruction that waits on each stage's \
+state, i.e. the stage chains' latency), the RK4 stage arithmetic (about 12 %), Estrin's \
+polynomials (about 10 %), and the ISMC law with its odd power and switching (about 15 %); the \
+reference and disturbance waveforms (once per period for all lanes) 2 %. No libm function \
+and almost no gather is left. The two-thread wall time depends on how evenly the batches of \
+a generation split (the balance bound above) and on other processes: a process that holds one \
+core for part of the run stalls every generation's second half, which is why the full \
+tunings are run in interleaved rounds and the fastest is kept.\n";

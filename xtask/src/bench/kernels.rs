@@ -28,8 +28,19 @@ pub(crate) fn kernels() -> Vec<(&'static str, SimdPath)> {
     kernels
 }
 
+/// Lane `j`'s gains: `gains` with k, ξ and μ scaled by 0.85, 0.9, …, 1.15 in turn (c and δ
+/// kept), so the lanes of a lockstep follow different trajectories, as a tuner's do.
+pub(crate) fn spread(gains: &[f64], j: usize) -> Vec<f64> {
+    let f = 1.0 + 0.05 * ((j % 7) as f64 - 3.0);
+    gains
+        .iter()
+        .enumerate()
+        .map(|(i, g)| if i < 3 { g * f } else { *g })
+        .collect()
+}
+
 /// ns per control period (per lane) of `lanes` ISMC-RRCF simulations of the paper's run with
-/// `gains` in one lockstep on `path`, one thread, best of `rounds` (interleaved over the
+/// gains [`spread`] around `gains` in one lockstep on `path`, one thread (interleaved over the
 /// kernels by the caller).
 pub(crate) fn ns_per_period(
     scenario: &Scenario,
@@ -44,7 +55,7 @@ pub(crate) fn ns_per_period(
         .map_err(|e| Error::run("paper scenario", e))?
         .with_simd(path);
     let mut controllers: Vec<AnyController> = (0..lanes)
-        .map(|_| evaluator.controller(gains))
+        .map(|j| evaluator.controller(&spread(gains, j)))
         .collect::<Result<_, _>>()
         .map_err(|e| Error::run("ismc-rrcf", e))?;
     let periods = (evaluator.closed_loop().periods() * lanes) as f64;
