@@ -10,12 +10,11 @@
 
 use std::sync::Arc;
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::solver::{StallMemory, better, violation};
+use crate::stream::Stream;
 use crate::{
     Boundary, Config, ConfigBuilder, Inertia, InertiaSchedule, Parallelism, PsoError, State,
     StopReason,
@@ -249,7 +248,7 @@ impl From<&State> for StateData {
             generation: s.generation,
             positions: bits(&s.positions),
             velocities: bits(&s.velocities),
-            stream_positions: s.rngs.iter().map(ChaCha8Rng::get_word_pos).collect(),
+            stream_positions: s.rngs.iter().map(Stream::word_pos).collect(),
             best_positions: bits(&s.best_positions),
             best_fitness: bits(&s.best_fitness),
             best_violation: bits(&s.best_violation),
@@ -392,12 +391,7 @@ impl TryFrom<StateData> for State {
             .stream_positions
             .iter()
             .enumerate()
-            .map(|(i, &word)| {
-                let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-                rng.set_stream(i as u64);
-                rng.set_word_pos(word);
-                rng
-            })
+            .map(|(i, &word)| Stream::new(config.seed, i as u64, word))
             .collect();
         Ok(State {
             constraint_count: k,

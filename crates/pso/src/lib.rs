@@ -242,6 +242,7 @@ mod error;
 mod fitness;
 mod observer;
 mod solver;
+mod stream;
 
 pub use crate::config::{
     Boundary, Config, ConfigBuilder, Inertia, InertiaSchedule, Parallelism, Stall,

@@ -4,10 +4,9 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+use crate::stream::Stream;
 use crate::{
     Batch, Boundary, Config, Evaluation, Fitness, Generation, Inertia, Observer, Parallelism,
     PsoError,
@@ -73,6 +72,8 @@ struct Update<'a> {
     upper: &'a [f64],
     velocity_max: &'a [f64],
     boundary: Boundary,
+    /// The instruction set the update is compiled for.
+    arch: pulp::Arch,
 }
 
 /// Deb's feasibility rules as one strict order on `(violation, cost)`: a candidate replaces an
@@ -136,7 +137,7 @@ pub struct State {
     pub(crate) generation: usize,
     pub(crate) positions: Vec<f64>,
     pub(crate) velocities: Vec<f64>,
-    pub(crate) rngs: Vec<ChaCha8Rng>,
+    pub(crate) rngs: Vec<Stream>,
     pub(crate) best_positions: Vec<f64>,
     pub(crate) best_fitness: Vec<f64>,
     pub(crate) best_violation: Vec<f64>,
@@ -169,7 +170,7 @@ struct Lane<'a, E> {
     positions: &'a mut [f64],
     velocities: &'a mut [f64],
     best_positions: &'a [f64],
-    rngs: &'a mut [ChaCha8Rng],
+    rngs: &'a mut [Stream],
     cutoffs: &'a [f64],
     results: &'a mut [Result<Evaluation, E>],
     constraints: &'a mut [f64],
@@ -186,7 +187,7 @@ struct Lanes<'a, E> {
     positions: &'a mut [f64],
     velocities: &'a mut [f64],
     best_positions: &'a [f64],
-    rngs: &'a mut [ChaCha8Rng],
+    rngs: &'a mut [Stream],
     cutoffs: &'a [f64],
     results: &'a mut [Result<Evaluation, E>],
     constraints: &'a mut [f64],
@@ -414,22 +415,21 @@ impl State {
     fn initial(config: &Config, constraint_count: usize) -> State {
         let m = config.swarm_size;
         let dimension = config.dimension();
-        let mut rngs: Vec<ChaCha8Rng> = (0..m)
-            .map(|i| {
-                let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-                rng.set_stream(i as u64);
-                rng
-            })
+        let mut rngs: Vec<Stream> = (0..m)
+            .map(|i| Stream::new(config.seed, i as u64, 0))
             .collect();
         let mut positions = Vec::with_capacity(m * dimension);
         let mut velocities = Vec::with_capacity(m * dimension);
+        let mut words = vec![0u32; 2 * dimension];
         for rng in &mut rngs {
-            for (lo, hi) in config.lower.iter().zip(&config.upper) {
-                let u: f64 = rng.random();
+            rng.fill(&mut words);
+            for ((lo, hi), pair) in config.lower.iter().zip(&config.upper).zip(words.chunks(2)) {
+                let u = unit(draw(pair));
                 positions.push((lo + (hi - lo) * u).clamp(*lo, *hi));
             }
-            for v_max in &config.velocity_max {
-                let u: f64 = rng.random();
+            rng.fill(&mut words);
+            for (v_max, pair) in config.velocity_max.iter().zip(words.chunks(2)) {
+                let u = unit(draw(pair));
                 velocities.push(v_max * (2.0 * u - 1.0));
             }
         }
@@ -579,20 +579,20 @@ impl State {
             upper: &config.upper,
             velocity_max: &config.velocity_max,
             boundary: config.boundary,
+            arch: arch(),
         });
         // Eqs. (11)-(12) and the evaluation, in the fixed batches of particles, on the path
         // the parallelism chooses; every path runs the same batches through `work`.
         let work = |lane: Lane<'_, F::Error>| {
             if let Some(update) = &update {
-                for (((x, v), p), rng) in lane
-                    .positions
-                    .chunks_exact_mut(dimension)
-                    .zip(lane.velocities.chunks_exact_mut(dimension))
-                    .zip(lane.best_positions.chunks_exact(dimension))
-                    .zip(lane.rngs.iter_mut())
-                {
-                    update_particle(x, v, p, rng, update);
-                }
+                update.arch.dispatch(UpdateBatch {
+                    positions: &mut *lane.positions,
+                    velocities: &mut *lane.velocities,
+                    best_positions: lane.best_positions,
+                    rngs: &mut *lane.rngs,
+                    dimension,
+                    update,
+                });
             }
             // A result the fitness leaves unwritten counts as failed, never stale; so do
             // unwritten constraint values.
@@ -977,7 +977,8 @@ impl Pso {
     }
 }
 
-/// Dimensions updated per fill of the random buffer: `2 · CHUNK` draws of 64 bits at a time.
+/// Dimensions updated per fill of the random buffer: `4 · CHUNK` words, `2 · CHUNK` draws of
+/// 64 bits.
 const CHUNK: usize = 32;
 
 /// `2^-53`, the scale of `rand`'s `StandardUniform` for `f64`.
@@ -985,21 +986,68 @@ const UNIT: f64 = 1.0 / (1u64 << 53) as f64;
 
 /// The `f64` that `rand`'s `StandardUniform` makes of the 64-bit draw `word` (`rng.random()`):
 /// its top 53 bits, converted exactly, times `2^-53`; uniform in `[0, 1)`.
-#[inline]
+#[inline(always)]
 fn unit(word: u64) -> f64 {
     UNIT * (word >> 11) as f64
 }
 
+/// The 64-bit draw of two consecutive words of a stream, the first one low (`next_u64`).
+#[inline(always)]
+fn draw(pair: &[u32]) -> u64 {
+    u64::from(pair[0]) | (u64::from(pair[1]) << 32)
+}
+
+/// The instruction set of the update: the CPU's best one (`pulp::Arch::new`), or, in this
+/// crate's unit tests, the portable build when a test asks for it. The results are the same
+/// on every instruction set.
+fn arch() -> pulp::Arch {
+    #[cfg(test)]
+    if tests::PORTABLE.get() {
+        return pulp::Arch::Scalar;
+    }
+    pulp::Arch::new()
+}
+
+/// Eqs. (11)–(12) for the particles of a batch, compiled (everything below
+/// [`pulp::WithSimd::with_simd`] is inlined) for the instruction set it is dispatched on.
+struct UpdateBatch<'a> {
+    positions: &'a mut [f64],
+    velocities: &'a mut [f64],
+    best_positions: &'a [f64],
+    rngs: &'a mut [Stream],
+    dimension: usize,
+    update: &'a Update<'a>,
+}
+
+impl pulp::WithSimd for UpdateBatch<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let dimension = self.dimension;
+        for (((x, v), p), rng) in self
+            .positions
+            .chunks_exact_mut(dimension)
+            .zip(self.velocities.chunks_exact_mut(dimension))
+            .zip(self.best_positions.chunks_exact(dimension))
+            .zip(self.rngs.iter_mut())
+        {
+            update_particle(x, v, p, rng, self.update);
+        }
+    }
+}
+
 /// Eqs. (11) and (12) for one particle, then the velocity and position bounds.
 ///
-/// Per dimension, `r1` then `r2` are drawn from the particle's stream. The draws of up to
-/// [`CHUNK`] dimensions are taken at once with `fill`, which gives the same 64-bit words in the
-/// same order as `rng.random::<f64>()` one at a time, each made an `f64` by [`unit`].
+/// Per dimension, `r1` then `r2` are drawn from the particle's stream, each from two words
+/// ([`draw`], made an `f64` by [`unit`]); the words of up to [`CHUNK`] dimensions are taken at
+/// once. Inlined, so that it is compiled for the caller's instruction set.
+#[inline(always)]
 fn update_particle(
     position: &mut [f64],
     velocity: &mut [f64],
     personal_best: &[f64],
-    rng: &mut ChaCha8Rng,
+    rng: &mut Stream,
     update: &Update<'_>,
 ) {
     // The position bounds as selects, without branches, so that the loop vectorizes: clamp
@@ -1058,7 +1106,7 @@ fn update_within(
     position: &mut [f64],
     velocity: &mut [f64],
     personal_best: &[f64],
-    rng: &mut ChaCha8Rng,
+    rng: &mut Stream,
     update: &Update<'_>,
     bound: impl Fn(f64, f64, f64, f64) -> (f64, f64),
 ) {
@@ -1071,8 +1119,9 @@ fn update_within(
         upper,
         velocity_max,
         boundary: _,
+        arch: _,
     } = *update;
-    let mut words = [0u64; 2 * CHUNK];
+    let mut words = [0u32; 4 * CHUNK];
     for ((((((x, v), p), g), lo), hi), v_max) in position
         .chunks_mut(CHUNK)
         .zip(velocity.chunks_mut(CHUNK))
@@ -1083,7 +1132,7 @@ fn update_within(
         .zip(velocity_max.chunks(CHUNK))
     {
         let n = x.len();
-        let words = &mut words[..2 * n];
+        let words = &mut words[..4 * n];
         rng.fill(words);
         let (v, p, g, lo, hi, v_max) = (
             &mut v[..n],
@@ -1094,7 +1143,10 @@ fn update_within(
             &v_max[..n],
         );
         for j in 0..n {
-            let (r1, r2) = (unit(words[2 * j]), unit(words[2 * j + 1]));
+            let (r1, r2) = (
+                unit(draw(&words[4 * j..4 * j + 2])),
+                unit(draw(&words[4 * j + 2..4 * j + 4])),
+            );
             let (x0, v_max) = (x[j], v_max[j]);
             // Eq. (11) with χ1 = C1·r1, χ2 = C2·r2.
             let mut vel = inertia * v[j] + c1 * r1 * (p[j] - x0) + c2 * r2 * (g[j] - x0);
@@ -1127,7 +1179,17 @@ fn statistics(values: &[f64]) -> (Option<f64>, Option<f64>) {
 
 #[cfg(test)]
 mod tests {
+    use std::cell::Cell;
+
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
     use super::*;
+
+    thread_local! {
+        /// Whether [`arch`] gives the portable build on this thread.
+        pub(super) static PORTABLE: Cell<bool> = const { Cell::new(false) };
+    }
 
     #[test]
     fn deb_rules_order_feasibility_then_violation_then_cost() {
@@ -1207,7 +1269,7 @@ mod tests {
         }
     }
 
-    /// A stream of `seed` and `stream` at the 32-bit word `word`.
+    /// `ChaCha8Rng::seed_from_u64(seed)` on `stream` at the 32-bit word `word`.
     fn stream_at(seed: u64, stream: u64, word: u128) -> ChaCha8Rng {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(stream);
@@ -1216,27 +1278,27 @@ mod tests {
     }
 
     #[test]
-    fn bulk_draws_are_the_draws_one_at_a_time() {
-        // Every start in the first three 64-word buffers of the stream (odd ones too, where a
-        // 64-bit draw straddles two words of different buffers), and counts that cross one or
-        // more buffer boundaries; `fill` then `unit` gives the bits of `random::<f64>()`, and
-        // both leave the stream at the same word.
+    fn draws_are_chacha8rngs_random_f64() {
+        // Every start in the first three 64-word buffers of rand_chacha's stream (odd ones too,
+        // where a 64-bit draw straddles two words of different buffers), and counts that cross
+        // one or more buffer boundaries; `fill`, `draw` then `unit` give the bits of
+        // `random::<f64>()`, and both leave the stream at the same word.
         for word in 0..192 {
             for count in [1, 2, 31, 32, 33, 64, 65, 130] {
-                let mut bulk = stream_at(7, 3, word);
-                let mut single = bulk.clone();
-                let mut words = vec![0u64; count];
-                bulk.fill(&mut words[..]);
-                for (i, &w) in words.iter().enumerate() {
-                    let expected: f64 = single.random();
+                let mut ours = Stream::new(7, 3, word);
+                let mut reference = stream_at(7, 3, word);
+                let mut words = vec![0u32; 2 * count];
+                ours.fill(&mut words);
+                for (i, pair) in words.chunks_exact(2).enumerate() {
+                    let expected: f64 = reference.random();
                     assert_eq!(
-                        unit(w).to_bits(),
+                        unit(draw(pair)).to_bits(),
                         expected.to_bits(),
                         "word {word}, draw {i} of {count}"
                     );
                 }
-                assert_eq!(bulk.get_word_pos(), single.get_word_pos());
-                assert_eq!(bulk.get_word_pos(), word + 2 * count as u128);
+                assert_eq!(ours.word_pos(), reference.get_word_pos());
+                assert_eq!(ours.word_pos(), word + 2 * count as u128);
             }
         }
     }
@@ -1269,17 +1331,21 @@ mod tests {
             let global_best: Vec<f64> = (0..dimension).map(|j| (j as f64).sin()).collect();
             let personal_best: Vec<f64> = (0..dimension).map(|j| (j as f64).cos()).collect();
             for boundary in [Boundary::Clamp, Boundary::Reflect] {
-                let update = Update {
-                    inertia: 0.73,
-                    c1: 1.49,
-                    c2: 1.51,
-                    global_best: &global_best,
-                    lower: &lower,
-                    upper: &upper,
-                    velocity_max: &velocity_max,
-                    boundary,
-                };
-                for word in [0, 1, 63, 64, 100, 127] {
+                for (word, arch) in [0, 1, 63, 64, 100, 127]
+                    .into_iter()
+                    .flat_map(|word| [(word, pulp::Arch::Scalar), (word, pulp::Arch::new())])
+                {
+                    let update = Update {
+                        inertia: 0.73,
+                        c1: 1.49,
+                        c2: 1.51,
+                        global_best: &global_best,
+                        lower: &lower,
+                        upper: &upper,
+                        velocity_max: &velocity_max,
+                        boundary,
+                        arch,
+                    };
                     let mut x: Vec<f64> = (0..dimension)
                         .map(|j| match j % 7 {
                             0 => lower[j] + 0.01,
@@ -1296,11 +1362,18 @@ mod tests {
                         })
                         .collect();
                     let (mut x_ref, mut v_ref) = (x.clone(), v.clone());
-                    let mut rng = stream_at(11, 2, word);
-                    let mut rng_ref = rng.clone();
+                    let mut rng = Stream::new(11, 2, word);
+                    let mut rng_ref = stream_at(11, 2, word);
                     // Several generations, so the stream runs across buffers.
                     for generation in 0..4 {
-                        update_particle(&mut x, &mut v, &personal_best, &mut rng, &update);
+                        arch.dispatch(UpdateBatch {
+                            positions: &mut x,
+                            velocities: &mut v,
+                            best_positions: &personal_best,
+                            rngs: std::slice::from_mut(&mut rng),
+                            dimension,
+                            update: &update,
+                        });
                         update_one_draw_at_a_time(
                             &mut x_ref,
                             &mut v_ref,
@@ -1310,12 +1383,74 @@ mod tests {
                         );
                         let bits =
                             |values: &[f64]| values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-                        let at =
-                            format!("l {dimension}, {boundary:?}, word {word}, G {generation}");
+                        let at = format!(
+                            "l {dimension}, {boundary:?}, word {word}, G {generation}, {arch:?}"
+                        );
                         assert_eq!(bits(&x), bits(&x_ref), "positions, {at}");
                         assert_eq!(bits(&v), bits(&v_ref), "velocities, {at}");
-                        assert_eq!(rng.get_word_pos(), rng_ref.get_word_pos(), "{at}");
+                        assert_eq!(rng.word_pos(), rng_ref.get_word_pos(), "{at}");
                     }
+                }
+            }
+        }
+    }
+
+    /// Every generation's positions and velocities, as bits.
+    #[derive(Default)]
+    struct Trace(Vec<Vec<u64>>);
+
+    impl Observer for Trace {
+        fn observe_generation(&mut self, generation: &Generation<'_>) {
+            let bits = generation.positions.iter().chain(generation.velocities);
+            self.0.push(bits.map(|v| v.to_bits()).collect());
+        }
+    }
+
+    /// The trace and result of a run, with the update compiled portably or for the CPU.
+    fn traced(config: &Config, portable: bool) -> (Trace, PsoResult) {
+        let rastrigin = |x: &[f64]| {
+            x.iter()
+                .map(|v| v * v - 10.0 * (2.0 * std::f64::consts::PI * v).cos() + 10.0)
+                .sum::<f64>()
+        };
+        PORTABLE.set(portable);
+        let mut trace = Trace::default();
+        let result = Pso::new(config.clone()).run(&rastrigin, &mut trace);
+        PORTABLE.set(false);
+        (trace, result.expect("the run succeeds"))
+    }
+
+    #[test]
+    fn runs_are_the_same_portable_and_for_the_cpu() {
+        // Dimensions below, at and above the chunk of the update, both boundaries, serial and
+        // in a pool of two threads: every position and velocity of every generation has the
+        // same bits whether the update is the portable build or the CPU's (AVX-512 here).
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .expect("a pool of two threads");
+        for dimension in [1, 5, 30, 33, 70] {
+            for boundary in [Boundary::Clamp, Boundary::Reflect] {
+                for parallelism in [Parallelism::Serial, Parallelism::Parallel] {
+                    let config = Config::builder(vec![(-5.12, 5.12); dimension])
+                        .swarm_size(7)
+                        .max_generations(30)
+                        .batch_size(3)
+                        .boundary(boundary)
+                        .parallelism(parallelism)
+                        .seed(dimension as u64)
+                        .build()
+                        .expect("a valid configuration");
+                    let (portable, portable_result) = pool.install(|| traced(&config, true));
+                    let (native, native_result) = pool.install(|| traced(&config, false));
+                    let at = format!("l {dimension}, {boundary:?}, {parallelism:?}");
+                    assert_eq!(portable.0.len(), 31, "{at}");
+                    assert!(portable.0 == native.0, "{at}");
+                    assert_eq!(
+                        portable_result.best_fitness.to_bits(),
+                        native_result.best_fitness.to_bits(),
+                        "{at}"
+                    );
                 }
             }
         }
@@ -1323,7 +1458,7 @@ mod tests {
 
     #[test]
     fn clamp_zeroes_velocity_and_reflect_mirrors() {
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut rng = Stream::new(1, 0, 0);
         let update = |boundary| Update {
             inertia: 1.0,
             c1: 0.0,
@@ -1333,6 +1468,7 @@ mod tests {
             upper: &[1.0],
             velocity_max: &[0.5],
             boundary,
+            arch: pulp::Arch::new(),
         };
         let (mut x, mut v) = ([0.9], [0.4]);
         update_particle(&mut x, &mut v, &[0.0], &mut rng, &update(Boundary::Clamp));
