@@ -3,7 +3,8 @@
 //! settings, each run one `Pso::minimize` inside a rayon pool of 1 and of 2 threads (the
 //! configuration `cargo xtask bench` times in `xtask/src/bench/functions.rs`). A third group
 //! times the random stream alone: the 900 000 64-bit draws of such a run (`m · l · 2 · G_max`)
-//! from 30 `ChaCha8Rng` streams, one at a time and in bulk.
+//! from 30 `ChaCha8Rng` streams, one at a time and in bulk, and the same words from pso's own
+//! streams as its update draws them.
 //!
 //! Run with `cargo bench -p ismc-rrcf-pso --bench functions -- --quick`.
 
@@ -101,6 +102,9 @@ fn stream(c: &mut Criterion) {
             }
             words[0]
         })
+    });
+    group.bench_function("pso_900k_fill", |b| {
+        b.iter(|| pso::bench_draws(0, SWARM_SIZE, 4 * DIMENSION, GENERATIONS))
     });
     group.finish();
 }

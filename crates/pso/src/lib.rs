@@ -251,3 +251,5 @@ pub use crate::error::PsoError;
 pub use crate::fitness::{Batch, Evaluation, Fitness};
 pub use crate::observer::{Generation, GenerationRecord, Observer, Recorder};
 pub use crate::solver::{Pso, PsoResult, State, StopReason};
+#[doc(hidden)]
+pub use crate::stream::bench_draws;

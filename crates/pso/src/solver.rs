@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
-use crate::stream::Stream;
+use crate::stream::{Isa, Portable, Stream, WithIsa, dispatch};
 use crate::{
     Batch, Boundary, Config, Evaluation, Fitness, Generation, Inertia, Observer, Parallelism,
     PsoError,
@@ -422,12 +422,12 @@ impl State {
         let mut velocities = Vec::with_capacity(m * dimension);
         let mut words = vec![0u32; 2 * dimension];
         for rng in &mut rngs {
-            rng.fill(&mut words);
+            rng.fill(&mut words, Portable);
             for ((lo, hi), pair) in config.lower.iter().zip(&config.upper).zip(words.chunks(2)) {
                 let u = unit(draw(pair));
                 positions.push((lo + (hi - lo) * u).clamp(*lo, *hi));
             }
-            rng.fill(&mut words);
+            rng.fill(&mut words, Portable);
             for (v_max, pair) in config.velocity_max.iter().zip(words.chunks(2)) {
                 let u = unit(draw(pair));
                 velocities.push(v_max * (2.0 * u - 1.0));
@@ -585,14 +585,17 @@ impl State {
         // the parallelism chooses; every path runs the same batches through `work`.
         let work = |lane: Lane<'_, F::Error>| {
             if let Some(update) = &update {
-                update.arch.dispatch(UpdateBatch {
-                    positions: &mut *lane.positions,
-                    velocities: &mut *lane.velocities,
-                    best_positions: lane.best_positions,
-                    rngs: &mut *lane.rngs,
-                    dimension,
-                    update,
-                });
+                dispatch(
+                    update.arch,
+                    UpdateBatch {
+                        positions: &mut *lane.positions,
+                        velocities: &mut *lane.velocities,
+                        best_positions: lane.best_positions,
+                        rngs: &mut *lane.rngs,
+                        dimension,
+                        update,
+                    },
+                );
             }
             // A result the fitness leaves unwritten counts as failed, never stale; so do
             // unwritten constraint values.
@@ -1008,8 +1011,8 @@ fn arch() -> pulp::Arch {
     pulp::Arch::new()
 }
 
-/// Eqs. (11)–(12) for the particles of a batch, compiled (everything below
-/// [`pulp::WithSimd::with_simd`] is inlined) for the instruction set it is dispatched on.
+/// Eqs. (11)–(12) for the particles of a batch, compiled (everything below [`WithIsa::run`] is
+/// inlined) for the instruction set it is dispatched on.
 struct UpdateBatch<'a> {
     positions: &'a mut [f64],
     velocities: &'a mut [f64],
@@ -1019,11 +1022,11 @@ struct UpdateBatch<'a> {
     update: &'a Update<'a>,
 }
 
-impl pulp::WithSimd for UpdateBatch<'_> {
+impl WithIsa for UpdateBatch<'_> {
     type Output = ();
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+    fn run<I: Isa>(self, isa: I) {
         let dimension = self.dimension;
         for (((x, v), p), rng) in self
             .positions
@@ -1032,7 +1035,7 @@ impl pulp::WithSimd for UpdateBatch<'_> {
             .zip(self.best_positions.chunks_exact(dimension))
             .zip(self.rngs.iter_mut())
         {
-            update_particle(x, v, p, rng, self.update);
+            update_particle(x, v, p, rng, self.update, isa);
         }
     }
 }
@@ -1049,6 +1052,7 @@ fn update_particle(
     personal_best: &[f64],
     rng: &mut Stream,
     update: &Update<'_>,
+    isa: impl Isa,
 ) {
     // The position bounds as selects, without branches, so that the loop vectorizes: clamp
     // stops a position past a bound there with velocity 0, reflect mirrors it back inside and
@@ -1060,6 +1064,7 @@ fn update_particle(
             personal_best,
             rng,
             update,
+            isa,
             |pos, vel, lo, hi| {
                 let below = pos < lo;
                 let above = pos > hi;
@@ -1080,6 +1085,7 @@ fn update_particle(
             personal_best,
             rng,
             update,
+            isa,
             |pos, vel, lo, hi| {
                 let below = pos < lo;
                 let above = pos > hi;
@@ -1108,6 +1114,7 @@ fn update_within(
     personal_best: &[f64],
     rng: &mut Stream,
     update: &Update<'_>,
+    isa: impl Isa,
     bound: impl Fn(f64, f64, f64, f64) -> (f64, f64),
 ) {
     let Update {
@@ -1133,7 +1140,7 @@ fn update_within(
     {
         let n = x.len();
         let words = &mut words[..4 * n];
-        rng.fill(words);
+        rng.fill(words, isa);
         let (v, p, g, lo, hi, v_max) = (
             &mut v[..n],
             &p[..n],
@@ -1288,7 +1295,7 @@ mod tests {
                 let mut ours = Stream::new(7, 3, word);
                 let mut reference = stream_at(7, 3, word);
                 let mut words = vec![0u32; 2 * count];
-                ours.fill(&mut words);
+                ours.fill(&mut words, Portable);
                 for (i, pair) in words.chunks_exact(2).enumerate() {
                     let expected: f64 = reference.random();
                     assert_eq!(
@@ -1366,14 +1373,17 @@ mod tests {
                     let mut rng_ref = stream_at(11, 2, word);
                     // Several generations, so the stream runs across buffers.
                     for generation in 0..4 {
-                        arch.dispatch(UpdateBatch {
-                            positions: &mut x,
-                            velocities: &mut v,
-                            best_positions: &personal_best,
-                            rngs: std::slice::from_mut(&mut rng),
-                            dimension,
-                            update: &update,
-                        });
+                        dispatch(
+                            arch,
+                            UpdateBatch {
+                                positions: &mut x,
+                                velocities: &mut v,
+                                best_positions: &personal_best,
+                                rngs: std::slice::from_mut(&mut rng),
+                                dimension,
+                                update: &update,
+                            },
+                        );
                         update_one_draw_at_a_time(
                             &mut x_ref,
                             &mut v_ref,
@@ -1471,13 +1481,34 @@ mod tests {
             arch: pulp::Arch::new(),
         };
         let (mut x, mut v) = ([0.9], [0.4]);
-        update_particle(&mut x, &mut v, &[0.0], &mut rng, &update(Boundary::Clamp));
+        update_particle(
+            &mut x,
+            &mut v,
+            &[0.0],
+            &mut rng,
+            &update(Boundary::Clamp),
+            Portable,
+        );
         assert_eq!((x, v), ([1.0], [0.0]));
         let (mut x, mut v) = ([0.9], [0.4]);
-        update_particle(&mut x, &mut v, &[0.0], &mut rng, &update(Boundary::Reflect));
+        update_particle(
+            &mut x,
+            &mut v,
+            &[0.0],
+            &mut rng,
+            &update(Boundary::Reflect),
+            Portable,
+        );
         assert!((x[0] - 0.7).abs() < 1e-12 && v == [-0.4]);
         let (mut x, mut v) = ([0.1], [-0.9]);
-        update_particle(&mut x, &mut v, &[0.0], &mut rng, &update(Boundary::Reflect));
+        update_particle(
+            &mut x,
+            &mut v,
+            &[0.0],
+            &mut rng,
+            &update(Boundary::Reflect),
+            Portable,
+        );
         assert!((x[0] - 0.4).abs() < 1e-12 && v == [0.5], "{x:?} {v:?}");
     }
 }
