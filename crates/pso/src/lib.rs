@@ -57,14 +57,19 @@
 //!
 //! # Reproducibility
 //!
-//! Particle `i` owns a random stream: [`rand_chacha::ChaCha8Rng`] seeded with
+//! Particle `i` owns a random stream: the words of [`rand_chacha::ChaCha8Rng`] seeded with
 //! `ChaCha8Rng::seed_from_u64(seed)` and switched to stream `i` with `set_stream(i)`. From it
 //! the particle draws, in order: its `l` initial positions `lower + (upper − lower)·u`, its `l`
 //! initial velocities `v_max·(2u − 1)`, then per generation and per dimension `r1` and `r2`
-//! (each `u` is `rng.random::<f64>()`, uniform in `[0, 1)`). No stream is shared, batches are
-//! fixed, and the bests are updated serially in particle order, so a run is bit-identical on
-//! any number of threads, any rayon pool and any [`Parallelism`]. A seeded regression test
-//! pins exact values.
+//! (each `u` is what `rng.random::<f64>()` gives, uniform in `[0, 1)`: the top 53 bits of two
+//! consecutive words, the first one low, times 2^-53). The crate computes these words itself,
+//! with a ChaCha8 block function over 16 blocks at once, and its tests compare them word for
+//! word with `rand_chacha`'s. No stream is shared, batches are fixed, and the bests are updated
+//! serially in particle order, so a run is bit-identical on any number of threads, any rayon
+//! pool and any [`Parallelism`]. The update of Eqs. (11)–(12) and the block function are
+//! compiled for the instruction set of the CPU, chosen at run time with `pulp` (x86-64-v4,
+//! x86-64-v3 or the portable build); they use no fused multiply-add, so every instruction set
+//! gives the same bits. A seeded regression test pins exact values.
 //!
 //! # Parallelism
 //!

@@ -1044,7 +1044,8 @@ impl WithIsa for UpdateBatch<'_> {
 ///
 /// Per dimension, `r1` then `r2` are drawn from the particle's stream, each from two words
 /// ([`draw`], made an `f64` by [`unit`]); the words of up to [`CHUNK`] dimensions are taken at
-/// once. Inlined, so that it is compiled for the caller's instruction set.
+/// once, read in the stream's buffer where it holds them all. Inlined, so that it is compiled
+/// for the caller's instruction set, whose shuffles `isa` gives.
 #[inline(always)]
 fn update_particle(
     position: &mut [f64],
@@ -1128,7 +1129,7 @@ fn update_within(
         boundary: _,
         arch: _,
     } = *update;
-    let mut words = [0u32; 4 * CHUNK];
+    let mut scratch = [0u32; 4 * CHUNK];
     for ((((((x, v), p), g), lo), hi), v_max) in position
         .chunks_mut(CHUNK)
         .zip(velocity.chunks_mut(CHUNK))
@@ -1139,8 +1140,15 @@ fn update_within(
         .zip(velocity_max.chunks(CHUNK))
     {
         let n = x.len();
-        let words = &mut words[..4 * n];
-        rng.fill(words, isa);
+        // The words from the stream's buffer where it holds them all, else copied.
+        let words = match rng.take(4 * n, isa) {
+            Some(words) => words,
+            None => {
+                let words = &mut scratch[..4 * n];
+                rng.fill(words, isa);
+                words
+            }
+        };
         let (v, p, g, lo, hi, v_max) = (
             &mut v[..n],
             &p[..n],

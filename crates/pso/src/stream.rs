@@ -187,30 +187,47 @@ impl Stream {
     /// `ChaCha8Rng::next_u32` would return one after another.
     ///
     /// Inlined, so that it is compiled for the caller's instruction set, whose shuffles `isa`
-    /// gives. The words come from the buffer while it holds them; past it, the [`LANES`]
-    /// blocks from the one holding the next word are computed at once.
+    /// gives (as for [`Stream::take`]).
     #[inline(always)]
     pub(crate) fn fill(&mut self, words: &mut [u32], isa: impl Isa) {
         let mut done = 0;
         while done < words.len() {
-            // The low 64 bits of the block index: the counter of `set_word_pos`.
-            let block = (self.word / BLOCK as u128) as u64;
-            let offset = (self.word % BLOCK as u128) as usize;
-            let start = match self.first {
-                Some(first) if block.wrapping_sub(first) < LANES as u64 => {
-                    block.wrapping_sub(first) as usize * BLOCK + offset
-                }
-                _ => {
-                    self.buffer = blocks(&self.key, self.stream, block, isa);
-                    self.first = Some(block);
-                    offset
-                }
-            };
+            let start = self.start(isa);
             let buffer = self.buffer.as_flattened();
             let take = (buffer.len() - start).min(words.len() - done);
             words[done..done + take].copy_from_slice(&buffer[start..start + take]);
             done += take;
             self.word = (self.word + take as u128) & WORD_MASK;
+        }
+    }
+
+    /// The stream's next `count` words, and the stream advanced past them, if the buffer holds
+    /// them all once it holds the next word; otherwise `None`, and the stream stays where it
+    /// is ([`Stream::fill`] then gives the words).
+    #[inline(always)]
+    pub(crate) fn take(&mut self, count: usize, isa: impl Isa) -> Option<&[u32]> {
+        let start = self.start(isa);
+        let words = self.buffer.as_flattened().get(start..start + count)?;
+        self.word = (self.word + count as u128) & WORD_MASK;
+        Some(words)
+    }
+
+    /// Where the next word is in the buffer. If it is not there, the [`LANES`] blocks from the
+    /// one holding it are computed first, with the shuffles of `isa`.
+    #[inline(always)]
+    fn start(&mut self, isa: impl Isa) -> usize {
+        // The low 64 bits of the block index: the counter of `set_word_pos`.
+        let block = (self.word / BLOCK as u128) as u64;
+        let offset = (self.word % BLOCK as u128) as usize;
+        match self.first {
+            Some(first) if block.wrapping_sub(first) < LANES as u64 => {
+                block.wrapping_sub(first) as usize * BLOCK + offset
+            }
+            _ => {
+                self.buffer = blocks(&self.key, self.stream, block, isa);
+                self.first = Some(block);
+                offset
+            }
         }
     }
 }
@@ -497,6 +514,30 @@ mod tests {
                     assert_eq!(words, expected, "word {word}, {count} words, {arch:?}");
                     assert_eq!(ours.word_pos(), rng.get_word_pos() & WORD_MASK);
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn take_gives_the_words_fill_gives() {
+        // `take` where the buffer holds the words, `fill` where it does not, in turns, from
+        // even and odd positions: the words run on as `next_u32`'s do, and a refused `take`
+        // leaves the stream where it was.
+        for word in [0, 1, 8, 250] {
+            let mut rng = reference(21, 6, word);
+            let mut ours = Stream::new(21, 6, word);
+            for count in [4, 120, 120, 7, 120, 256, 3, 120, 120, 120, 255] {
+                let expected: Vec<u32> = (0..count).map(|_| rng.next_u32()).collect();
+                let before = ours.word_pos();
+                let taken = ours.take(count, Portable).map(<[u32]>::to_vec);
+                let words = taken.unwrap_or_else(|| {
+                    assert_eq!(ours.word_pos(), before);
+                    let mut words = vec![0; count];
+                    ours.fill(&mut words, Portable);
+                    words
+                });
+                assert_eq!(words, expected, "word {word}, {count} words");
+                assert_eq!(ours.word_pos(), rng.get_word_pos() & WORD_MASK);
             }
         }
     }
