@@ -941,7 +941,7 @@ fn document(d: &Document<'_>) -> String {
          worst sample's. Samples raced worst first (the default, `SampleOrder::WorstFirst`: \
          the order the global best's sample costs give, fixed per generation) abandon a \
          candidate sooner than in their given order. Side by side (the default, \
-         `SimdPath::Auto`), a batch's candidates run the first sample together, then every \
+         `SimdPath::Auto`), a batch's candidates run the first two samples together, one at a time, then every \
          sample after it at once on the vector kernel, a lane per candidate and sample, a \
          candidate's lanes ending together; one at a time (`SimdPath::Scalar`), every sample \
          runs for the batch's candidates still in the race on the scalar lockstep. The tuned \
@@ -1053,7 +1053,9 @@ candidate costs the same bits in any order.\n\
 - **Robust samples side by side.** One at a time, the samples after the first ran for the \
 few candidates of a batch still in the race, one or two lanes, where a lockstep is slowest \
 (the lanes table). Under the worst case a sample's cutoff does not change as the others \
-complete, so after the first sample every remaining sample of every candidate runs at once: \
+complete, so after the first two samples (which abandon most candidates; one or three \
+measured slower, `ONE_AT_A_TIME` in `robust.rs`) every remaining sample of every candidate \
+still in the race runs at once: \
 one batch on the vector kernel with each lane on its own sample's plant (per-lane \
 coefficients of N, K and a, and Δ), a candidate's lanes one group that ends together when \
 one of them passes its cutoff. A candidate whose lanes all complete steps through the race \

@@ -152,8 +152,8 @@ pub struct RobustFitness {
     criterion: Criterion,
     periods: AtomicU64,
     sample_order: SampleOrder,
-    /// Whether the samples after the first can run side by side in one batch of the vector
-    /// kernel (the worst case, whose sample cutoffs do not change as samples complete, and
+    /// Whether the samples after the first [`ONE_AT_A_TIME`] can run side by side in one batch
+    /// of the vector kernel (the worst case, whose sample cutoffs do not change as samples complete, and
     /// sample loops that differ only in their plant).
     rest_in_lanes: bool,
     /// The samples' run order, a permutation of `0 … samples − 1`; changed only by
@@ -241,7 +241,7 @@ impl RobustFitness {
 
     /// The fitness with every batch run by `path` ([`crate::ClosedLoop::with_simd`]; the
     /// default is [`SimdPath::Auto`]). Under the worst case, a batch's samples after the
-    /// first run side by side on the vector kernel, a lane per candidate and sample, except
+    /// first two run side by side on the vector kernel, a lane per candidate and sample, except
     /// on [`SimdPath::Scalar`], where they run one sample at a time for all candidates on the
     /// scalar lockstep. Costs and tuned gains are the same on every path.
     #[must_use]
@@ -570,7 +570,7 @@ impl Fitness for RobustFitness {
             if alive.is_empty() {
                 return;
             }
-            if run > 0 && lanes_next {
+            if run >= ONE_AT_A_TIME && lanes_next {
                 match self.rest_in_lanes(order.get(run..).unwrap_or_default(), &positions, alive) {
                     Ok(done) => {
                         for (slot, result) in done {
@@ -744,6 +744,12 @@ impl RobustFitness {
             .collect()
     }
 }
+
+/// How many samples, in the current order, a batch runs one at a time (for all its candidates
+/// still in the race) before it runs the rest side by side. The first samples abandon most
+/// candidates, which side by side would run every sample until then; on the paper budget over
+/// 16 samples, 2 measured faster than 1 and 3 (`docs/PERFORMANCE.md`, "Robust tuning").
+const ONE_AT_A_TIME: usize = 2;
 
 fn set(
     results: &mut [Result<Evaluation, ScenarioError>],
@@ -1055,7 +1061,7 @@ mod tests {
                     other => panic!("{objective:?}: {other:?}"),
                 }
             }
-            // The same work, except where the batch runs the samples after the first side by
+            // The same work, except where the batch runs the samples after the first two side by
             // side (the worst case), whose lanes of one candidate end together.
             assert_eq!(
                 objective == Objective::Worst,

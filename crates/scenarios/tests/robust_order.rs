@@ -71,7 +71,7 @@ fn tune_on(
         .unwrap()
 }
 
-/// Under the worst case the batches run the samples after the first side by side on the vector
+/// Under the worst case the batches run the samples after the first two side by side on the vector
 /// kernel (`SimdPath::Auto`, the portable build on a CPU without AVX-512), or one sample at a
 /// time on the scalar lockstep (`SimdPath::Scalar`): the same gains, fitness and robust cost,
 /// on one and two threads, with other work.

@@ -1,6 +1,6 @@
 //! Robust ISMC-RRCF tuning at the paper's budget (20 × 200) over 16 samples of the robust
 //! scenario's uncertainty set, worst case: with the samples raced worst first (the default)
-//! and in their given order, a batch's samples after the first side by side on the vector
+//! and in their given order, a batch's samples after the first two side by side on the vector
 //! kernel (the default, `SimdPath::Auto`) or one at a time on the scalar lockstep
 //! (`SimdPath::Scalar`).
 
