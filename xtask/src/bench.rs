@@ -825,7 +825,7 @@ fn document(d: &Document<'_>) -> String {
     let _ = writeln!(
         s,
         "## Controller overhead over the floor\n\n\
-         One thread, five simulations of the paper's 50-s run in lockstep (the tuner's batch), \
+         One thread, five simulations of the paper's 50-s run on the scalar lockstep, \
          each controller as its concrete type (as the tuner runs it), best of {NS_ROUNDS}. The \
          floor holds u constant: y = N(x) and the four RK4 stages only.\n\n\
          | Controller | ns/period | floor | ratio | target ≤ 1.5 |\n|---|---|---|---|---|"
