@@ -1043,7 +1043,7 @@ impl WithIsa for UpdateBatch<'_> {
 /// Eqs. (11) and (12) for one particle, then the velocity and position bounds.
 ///
 /// Per dimension, `r1` then `r2` are drawn from the particle's stream, each from two words
-/// ([`draw`], made an `f64` by [`unit`]); the words of up to [`CHUNK`] dimensions are taken at
+/// ([`draw`], made an `f64` by [`unit()`]); the words of up to [`CHUNK`] dimensions are taken at
 /// once, read in the stream's buffer where it holds them all. Inlined, so that it is compiled
 /// for the caller's instruction set, whose shuffles `isa` gives.
 #[inline(always)]
