@@ -200,31 +200,41 @@ impl<const B: usize> LaneState<B> for IsmcRrcfLanes<B> {
     fn control(&mut self, b: usize, obs: &BlockObservation<B>) -> [f64; B] {
         let (k, xi, mu, c, delta) = (self.k[b], self.xi[b], self.mu[b], self.c[b], self.delta[b]);
         let integral = self.integral[b];
-        let e1: [f64; B] = core::array::from_fn(|i| obs.output[i] - obs.reference);
-        let s: [f64; B] = core::array::from_fn(|i| delta[i] * integral[i] + c[i] * e1[i]);
+        // Plain loops, not `core::array::from_fn`: the compiler left some of those calls
+        // out of line, compiled for the baseline instruction set, on the loop's critical path.
+        let mut e1 = [0.0; B];
+        let mut s = [0.0; B];
+        for i in 0..B {
+            e1[i] = obs.output[i] - obs.reference;
+            s[i] = delta[i] * integral[i] + c[i] * e1[i];
+        }
         let sw = self.switching.apply_lanes(s);
         let power = self.power.apply_lanes(s);
         let (neg_inv_kappa, scale) = (self.neg_inv_kappa[b], self.scale[b]);
-        let u: [f64; B] = core::array::from_fn(|i| {
+        let mut u = [0.0; B];
+        for i in 0..B {
             let head = c[i] * (obs.state[i] * neg_inv_kappa[i]);
-            (head + delta[i] * e1[i] + k[i] * s[i] + xi[i] * sw[i] + mu[i] * power[i]) * scale[i]
-        });
+            u[i] = (head + delta[i] * e1[i] + k[i] * s[i] + xi[i] * sw[i] + mu[i] * power[i])
+                * scale[i];
+        }
         let allowed = if self.anti_windup {
             let lie_g_h = self.lie_g_h[b];
-            let push: [f64; B] =
-                core::array::from_fn(|i| if lie_g_h[i] < 0.0 { e1[i] } else { -e1[i] });
+            let mut push = [0.0; B];
+            for i in 0..B {
+                push[i] = if lie_g_h[i] < 0.0 { e1[i] } else { -e1[i] };
+            }
             crate::simulate::integration_allowed(obs, &u, &push)
         } else {
             [true; B]
         };
         let ts = self.ts;
-        self.integral[b] = core::array::from_fn(|i| {
+        let mut next = integral;
+        for i in 0..B {
             if allowed[i] {
-                integral[i] + e1[i] * ts
-            } else {
-                integral[i]
+                next[i] = integral[i] + e1[i] * ts;
             }
-        });
+        }
+        self.integral[b] = next;
         u
     }
 

@@ -181,24 +181,29 @@ impl<const B: usize> LaneState<B> for PidLanes<B> {
         let (kp, ki, kd, tau) = (self.kp[b], self.ki[b], self.kd[b], self.tau[b]);
         let (integral, filter) = (self.integral[b], self.filter[b]);
         let ts = self.ts;
-        let e: [f64; B] = core::array::from_fn(|i| obs.reference - obs.output[i]);
-        let u: [f64; B] = core::array::from_fn(|i| {
+        // Plain loops, not `core::array::from_fn` (see the ISMC-RRCF lanes).
+        let mut e = [0.0; B];
+        let mut u = [0.0; B];
+        let mut next_filter = [0.0; B];
+        for i in 0..B {
+            e[i] = obs.reference - obs.output[i];
             let e_dot = (e[i] - filter[i]) / tau[i];
-            kp[i] * e[i] + ki[i] * integral[i] + kd[i] * e_dot
-        });
-        self.filter[b] = core::array::from_fn(|i| filter[i] + ts * (e[i] - filter[i]) / tau[i]);
+            u[i] = kp[i] * e[i] + ki[i] * integral[i] + kd[i] * e_dot;
+            next_filter[i] = filter[i] + ts * (e[i] - filter[i]) / tau[i];
+        }
+        self.filter[b] = next_filter;
         let allowed = if self.anti_windup {
             lanes_allowed(obs, &u, &e)
         } else {
             [true; B]
         };
-        self.integral[b] = core::array::from_fn(|i| {
+        let mut next = integral;
+        for i in 0..B {
             if allowed[i] {
-                integral[i] + e[i] * ts
-            } else {
-                integral[i]
+                next[i] = integral[i] + e[i] * ts;
             }
-        });
+        }
+        self.integral[b] = next;
         u
     }
 

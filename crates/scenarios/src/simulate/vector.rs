@@ -439,12 +439,15 @@ pub(crate) fn integration_allowed<const B: usize>(
     u: &[f64; B],
     push: &[f64; B],
 ) -> [bool; B] {
-    core::array::from_fn(|i| {
+    let mut allowed = [true; B];
+    for i in 0..B {
         let (lower, upper) = (obs.lower[i], obs.upper[i]);
         // `InputLimits::new` accepts exactly lower < upper (neither NaN).
         let valid = lower < upper;
-        !valid || !((u[i] > upper && push[i] > 0.0) || (u[i] < lower && push[i] < 0.0))
-    })
+        allowed[i] =
+            !valid || !((u[i] > upper && push[i] > 0.0) || (u[i] < lower && push[i] < 0.0));
+    }
+    allowed
 }
 
 /// The loop's lanes: plant state, metrics and bookkeeping.
@@ -673,11 +676,11 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
             lp.y[b] = y;
             let (measured, lower, upper) = if STAGES {
                 let (lower, upper) = limits(cl, &lp.u[b], ts);
-                (
-                    core::array::from_fn(|i| cl.sensor.measure(y[i], noise)),
-                    lower,
-                    upper,
-                )
+                let mut measured = [0.0; B];
+                for i in 0..B {
+                    measured[i] = cl.sensor.measure(y[i], noise);
+                }
+                (measured, lower, upper)
             } else {
                 (y, [f64::NEG_INFINITY; B], [f64::INFINITY; B])
             };
@@ -719,7 +722,11 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
             // lower ≤ upper by the actuator's validation (and u_{k−1} within them).
             let u: [f64; B] = if STAGES {
                 let (lower, upper) = limits(cl, &previous, ts);
-                core::array::from_fn(|i| command[i].max(lower[i]).min(upper[i]))
+                let mut u = [0.0; B];
+                for i in 0..B {
+                    u[i] = command[i].max(lower[i]).min(upper[i]);
+                }
+                u
             } else {
                 command
             };
@@ -823,10 +830,7 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
                 let (x, u) = (lp.x[b], lp.u[b]);
                 let (k_coeff, a) = (lp.k_coeff[b], lp.a[b]);
                 let kept = &lp.intervals[b];
-                let gain = |s: &[f64; B]| -> [f64; B] {
-                    let ratio = table.ratio_lanes(s, kept);
-                    core::array::from_fn(|i| k_coeff[i] * ratio[i])
-                };
+                let gain = |s: &[f64; B]| gain_lanes(table, s, kept, &k_coeff);
                 let g1 = if j > 0 { gain(&x) } else { lp.gain[b] };
                 let mut k1 = [0.0; B];
                 let mut s1 = [0.0; B];
@@ -900,6 +904,22 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
         lp.live -= 1;
     }
     collect_runs(runs, ts)
+}
+
+/// K(s) per lane of a block: the table's ratio times each lane's coefficient. A function,
+/// not a closure: a closure this size was left out of line, off the instruction set.
+#[inline(always)]
+fn gain_lanes<const B: usize>(
+    table: &ipmc_plant::Plant,
+    s: &[f64; B],
+    kept: &LaneIntervals<B>,
+    k_coeff: &[f64; B],
+) -> [f64; B] {
+    let mut g = table.ratio_lanes(s, kept);
+    for i in 0..B {
+        g[i] *= k_coeff[i];
+    }
+    g
 }
 
 /// The actuator's limits for each lane of a block, given u_{k−1}.
