@@ -881,12 +881,15 @@ fn document(d: &Document<'_>) -> String {
          that many lanes on one thread, the lanes' gains spread ±15 % around the tuned gains \
          (k, ξ, μ; `xtask/src/bench/kernels.rs`), best of {KERNEL_ROUNDS} interleaved rounds. \
          The scalar lockstep computes lane by lane; the vector kernel (`scenarios::SimdPath`) \
-         computes blocks of {} lanes ({}) or {} (AVX2 and the portable build), and every kernel \
-         gives the same bits (`crates/scenarios/tests/vector.rs`). A block costs the same \
-         however few of its lanes are live.\n",
-        InstructionSet::Avx512.lanes(),
+         computes blocks of {} lanes ({}; {} for batches of more than {}) or {} (AVX2 and the \
+         portable build; `scenarios::InstructionSet::block`), and every kernel gives the same \
+         bits (`crates/scenarios/tests/vector.rs`). A block costs the same however few of its \
+         lanes are live.\n",
+        InstructionSet::Avx512.block(1),
         InstructionSet::Avx512.name(),
-        InstructionSet::Portable.lanes(),
+        InstructionSet::Avx512.block(usize::MAX),
+        InstructionSet::Avx512.block(1),
+        InstructionSet::Portable.block(1),
     );
     let mut header = String::from("| Lanes |");
     let mut rule = String::from("|---|");

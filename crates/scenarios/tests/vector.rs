@@ -113,7 +113,7 @@ fn with_controller(scenario: &Scenario, config: ControllerConfig) -> Scenario {
 #[test]
 fn ismc_rrcf_batches_of_every_size_are_bit_identical_on_every_path() {
     for (name, scenario) in settings() {
-        for (n, seed) in [(1, 1), (3, 2), (5, 4), (9, 5), (16, 6), (33, 7)] {
+        for (n, seed) in [(1, 1), (3, 2), (5, 4), (9, 5), (16, 6), (20, 3), (33, 7)] {
             let mut gains = draws(ControllerKind::IsmcRrcf, n, seed);
             gains[0] = vec![42.02, 90.68, 0.89, 0.34, 0.0013];
             let config = ControllerConfig::new(ControllerKind::IsmcRrcf, gains[0].clone());

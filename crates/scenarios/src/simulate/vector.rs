@@ -1,6 +1,7 @@
-//! The closed loop's vector kernel: a batch of IPMC simulations by blocks of lanes (16 with
-//! AVX-512, 8 with AVX2 or the portable build), so the CPU's vector units run the lanes'
-//! arithmetic side by side.
+//! The closed loop's vector kernel: a batch of IPMC simulations by blocks of lanes (16 or,
+//! for batches of more than 16, 32 with AVX-512; 8 with AVX2 or the portable build;
+//! [`InstructionSet::block`]), so the CPU's vector units run the lanes' arithmetic side by
+//! side.
 //!
 //! [`lockstep`](super::lockstep) overlaps the lanes' dependency chains, but its arithmetic is
 //! scalar. Here every quantity of the loop is stored by blocks of `B` lanes
@@ -74,7 +75,8 @@ impl SimdPath {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum InstructionSet {
-    /// x86-64-v4 (AVX-512): blocks of 16 lanes, two 8-wide vectors.
+    /// x86-64-v4 (AVX-512): blocks of 16 lanes (two 8-wide vectors) for batches of up to
+    /// 16, else of 32 (four vectors).
     Avx512,
     /// x86-64-v3 (AVX2; the kernel uses no FMA): blocks of 8 lanes, two 4-wide vectors.
     Avx2,
@@ -146,10 +148,14 @@ impl InstructionSet {
         }
     }
 
-    /// Lanes per block.
+    /// Lanes per block for a batch of `lanes`. With AVX-512 a batch of more than 16 runs in
+    /// blocks of 32: four vectors per step give the core more independent dependency chains
+    /// to overlap (`docs/PERFORMANCE.md`), and a batch of 17 to 32 is then one block, not
+    /// two computed one after the other.
     #[must_use]
-    pub fn lanes(self) -> usize {
+    pub fn block(self, lanes: usize) -> usize {
         match self {
+            Self::Avx512 if lanes > 16 => 32,
             Self::Avx512 => 16,
             Self::Avx2 | Self::Portable => 8,
         }
@@ -309,6 +315,7 @@ pub(crate) fn dispatch<R: Signal, D: Signal, L: VectorLaw>(
     Some(match isa {
         #[cfg(target_arch = "x86_64")]
         InstructionSet::Avx512 => match pulp::Arch::new() {
+            pulp::Arch::V4(simd) if isa.block(n) == 32 => pulp::Simd::vectorize(simd, kernel!(32)),
             pulp::Arch::V4(simd) => pulp::Simd::vectorize(simd, kernel!(16)),
             _ => kernel!(8).run(),
         },
