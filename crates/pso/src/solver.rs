@@ -980,10 +980,6 @@ impl Pso {
     }
 }
 
-/// Dimensions updated per fill of the random buffer: `4 · CHUNK` words, `2 · CHUNK` draws of
-/// 64 bits.
-const CHUNK: usize = 32;
-
 /// `2^-53`, the scale of `rand`'s `StandardUniform` for `f64`.
 const UNIT: f64 = 1.0 / (1u64 << 53) as f64;
 
@@ -1043,8 +1039,8 @@ impl WithIsa for UpdateBatch<'_> {
 /// Eqs. (11) and (12) for one particle, then the velocity and position bounds.
 ///
 /// Per dimension, `r1` then `r2` are drawn from the particle's stream, each from two words
-/// ([`draw`], made an `f64` by [`unit()`]); the words of up to [`CHUNK`] dimensions are taken at
-/// once, read in the stream's buffer where it holds them all. Inlined, so that it is compiled
+/// ([`draw`], made an `f64` by [`unit()`]); the words of as many dimensions as the stream's buffer
+/// holds are read there at once (`Stream::take_most`), never copied. Inlined, so that it is compiled
 /// for the caller's instruction set, whose shuffles `isa` gives.
 #[inline(always)]
 fn update_particle(
@@ -1069,14 +1065,10 @@ fn update_particle(
             |pos, vel, lo, hi| {
                 let below = pos < lo;
                 let above = pos > hi;
-                let x = if below {
-                    lo
-                } else if above {
-                    hi
-                } else {
-                    pos
-                };
-                let v = if below || above { 0.0 } else { vel };
+                // Selects without control flow, so that a block's lanes vectorize.
+                let x = if above { hi } else { pos };
+                let x = if below { lo } else { x };
+                let v = if below | above { 0.0 } else { vel };
                 (x, v)
             },
         ),
@@ -1092,14 +1084,9 @@ fn update_particle(
                 let above = pos > hi;
                 let low = (2.0 * lo - pos).min(hi);
                 let high = (2.0 * hi - pos).max(lo);
-                let x = if below {
-                    low
-                } else if above {
-                    high
-                } else {
-                    pos
-                };
-                let v = if below || above { -vel } else { vel };
+                let x = if above { high } else { pos };
+                let x = if below { low } else { x };
+                let v = if below | above { -vel } else { vel };
                 (x, v)
             },
         ),
@@ -1129,56 +1116,169 @@ fn update_within(
         boundary: _,
         arch: _,
     } = *update;
-    let mut scratch = [0u32; 4 * CHUNK];
-    for ((((((x, v), p), g), lo), hi), v_max) in position
-        .chunks_mut(CHUNK)
-        .zip(velocity.chunks_mut(CHUNK))
-        .zip(personal_best.chunks(CHUNK))
-        .zip(global_best.chunks(CHUNK))
-        .zip(lower.chunks(CHUNK))
-        .zip(upper.chunks(CHUNK))
-        .zip(velocity_max.chunks(CHUNK))
-    {
-        let n = x.len();
-        // The words from the stream's buffer where it holds them all, else copied.
-        let words = match rng.take(4 * n, isa) {
+    let coefficients = [inertia, c1, c2];
+    let n = position.len();
+    let mut j = 0;
+    while j < n {
+        // The words of as many of the next dimensions as the stream's buffer holds, read
+        // there; a dimension whose words the buffer splits (never, when every draw takes
+        // whole dimensions) gets its words copied.
+        let mut split = [0u32; 4];
+        let words = match rng.take_most(4 * (n - j), 4, isa) {
             Some(words) => words,
             None => {
-                let words = &mut scratch[..4 * n];
-                rng.fill(words, isa);
-                words
+                rng.fill(&mut split, isa);
+                &split
             }
         };
-        let (v, p, g, lo, hi, v_max) = (
-            &mut v[..n],
-            &p[..n],
-            &g[..n],
-            &lo[..n],
-            &hi[..n],
-            &v_max[..n],
+        let m = words.len() / 4;
+        let range = j..j + m;
+        update_dims(
+            &mut position[range.clone()],
+            &mut velocity[range.clone()],
+            [
+                &personal_best[range.clone()],
+                &global_best[range.clone()],
+                &lower[range.clone()],
+                &upper[range.clone()],
+                &velocity_max[range],
+            ],
+            words,
+            coefficients,
+            &bound,
         );
+        j += m;
+    }
+}
+
+/// Eqs. (11) and (12) and the bounds on every dimension of `x` and `v`, with `[p, g, lower,
+/// upper, v_max]` and four words per dimension (`r1`, then `r2`).
+///
+/// By blocks of [`LANES`] dimensions as arrays, so that every block compiles to straight
+/// vector code (left to itself, the compiler ran the tail of a 30-dimension particle past its
+/// unrolled vector loop as scalar code with branches). The last `r` dimensions come from the
+/// block that ends the range, computed from the values before the blocks in place change its
+/// first dimensions; a range shorter than a block runs dimension by dimension.
+#[inline(always)]
+fn update_dims(
+    x: &mut [f64],
+    v: &mut [f64],
+    [p, g, lo, hi, v_max]: [&[f64]; 5],
+    words: &[u32],
+    coefficients: [f64; 3],
+    bound: &impl Fn(f64, f64, f64, f64) -> (f64, f64),
+) {
+    let n = x.len();
+    if n < LANES {
         for j in 0..n {
             let (r1, r2) = (
                 unit(draw(&words[4 * j..4 * j + 2])),
                 unit(draw(&words[4 * j + 2..4 * j + 4])),
             );
-            let (x0, v_max) = (x[j], v_max[j]);
-            // Eq. (11) with χ1 = C1·r1, χ2 = C2·r2.
-            let mut vel = inertia * v[j] + c1 * r1 * (p[j] - x0) + c2 * r2 * (g[j] - x0);
-            // `vel.clamp(-v_max, v_max)` without its check that `-v_max <= v_max`, which the
-            // builder guarantees (`v_max > 0`); the check's panic path would keep the loop
-            // from being vectorized.
-            if vel < -v_max {
-                vel = -v_max;
-            }
-            if vel > v_max {
-                vel = v_max;
-            }
-            // Eq. (12).
-            (x[j], v[j]) = bound(x0 + vel, vel, lo[j], hi[j]);
+            (x[j], v[j]) = update_one(
+                (x[j], v[j], p[j], g[j]),
+                (lo[j], hi[j], v_max[j]),
+                (r1, r2),
+                coefficients,
+                bound,
+            );
+        }
+        return;
+    }
+    let r = n % LANES;
+    let rows = |j: usize| [&p[j..], &g[j..], &lo[j..], &hi[j..], &v_max[j..]];
+    let tail = (r > 0).then(|| {
+        let j = n - LANES;
+        update_block(
+            &x[j..],
+            &v[j..],
+            rows(j),
+            &words[4 * j..],
+            coefficients,
+            bound,
+        )
+    });
+    for j in (0..n - r).step_by(LANES) {
+        let (xs, vs) = update_block(
+            &x[j..],
+            &v[j..],
+            rows(j),
+            &words[4 * j..],
+            coefficients,
+            bound,
+        );
+        x[j..j + LANES].copy_from_slice(&xs);
+        v[j..j + LANES].copy_from_slice(&vs);
+    }
+    if let Some((xs, vs)) = tail {
+        let j = n - LANES;
+        #[expect(
+            clippy::manual_memcpy,
+            reason = "measured faster than `copy_from_slice`, whose variable length calls `memmove`, \
+                      and than selects over the whole block"
+        )]
+        for i in LANES - r..LANES {
+            x[j + i] = xs[i];
+            v[j + i] = vs[i];
         }
     }
 }
+
+/// Eqs. (11) and (12) and the bounds on the first [`LANES`] dimensions of `x` and `v`, with
+/// `[p, g, lower, upper, v_max]` and four words per dimension (`r1`, then `r2`): the new
+/// positions and velocities.
+#[inline(always)]
+fn update_block(
+    x: &[f64],
+    v: &[f64],
+    [p, g, lo, hi, v_max]: [&[f64]; 5],
+    words: &[u32],
+    coefficients: [f64; 3],
+    bound: &impl Fn(f64, f64, f64, f64) -> (f64, f64),
+) -> ([f64; LANES], [f64; LANES]) {
+    let (x, v, p, g) = (&x[..LANES], &v[..LANES], &p[..LANES], &g[..LANES]);
+    let (lo, hi, v_max) = (&lo[..LANES], &hi[..LANES], &v_max[..LANES]);
+    let words = &words[..4 * LANES];
+    let (mut xs, mut vs) = ([0.0; LANES], [0.0; LANES]);
+    for j in 0..LANES {
+        let (r1, r2) = (
+            unit(draw(&words[4 * j..4 * j + 2])),
+            unit(draw(&words[4 * j + 2..4 * j + 4])),
+        );
+        (xs[j], vs[j]) = update_one(
+            (x[j], v[j], p[j], g[j]),
+            (lo[j], hi[j], v_max[j]),
+            (r1, r2),
+            coefficients,
+            bound,
+        );
+    }
+    (xs, vs)
+}
+
+/// Eqs. (11) and (12) and the bounds for one dimension: `(x, v, p, g)`, `(lower, upper,
+/// v_max)`, the draws `(r1, r2)` and `[inertia, c1, c2]`; the new `(x, v)`.
+#[inline(always)]
+fn update_one(
+    (x0, v0, p, g): (f64, f64, f64, f64),
+    (lo, hi, v_max): (f64, f64, f64),
+    (r1, r2): (f64, f64),
+    [inertia, c1, c2]: [f64; 3],
+    bound: &impl Fn(f64, f64, f64, f64) -> (f64, f64),
+) -> (f64, f64) {
+    // Eq. (11) with χ1 = C1·r1, χ2 = C2·r2.
+    let vel = inertia * v0 + c1 * r1 * (p - x0) + c2 * r2 * (g - x0);
+    // `vel.clamp(-v_max, v_max)` without its check that `-v_max <= v_max`, which the builder
+    // guarantees (`v_max > 0`); the check's panic path would keep the loop from being
+    // vectorized.
+    let vel = if vel < -v_max { -v_max } else { vel };
+    let vel = if vel > v_max { v_max } else { vel };
+    // Eq. (12).
+    bound(x0 + vel, vel, lo, hi)
+}
+
+/// Dimensions per block of [`update_block`]: one AVX-512 vector of `f64`.
+const LANES: usize = 8;
 
 /// Mean and population standard deviation of the finite values.
 fn statistics(values: &[f64]) -> (Option<f64>, Option<f64>) {
@@ -1337,9 +1437,10 @@ mod tests {
 
     #[test]
     fn bulk_update_is_the_update_one_draw_at_a_time() {
-        // Dimensions around the chunk size, both boundaries, positions and velocities that
-        // leave the bounds on either side and pass through NaN, streams at odd and even words.
-        for dimension in [1, 2, 5, 31, 32, 33, 64, 65, 100] {
+        // Dimensions around the block of the update and the stream's buffer (64 dimensions),
+        // both boundaries, positions and velocities that leave the bounds on either side and
+        // pass through NaN, streams at odd and even words.
+        for dimension in [1, 2, 5, 7, 8, 9, 15, 30, 31, 32, 33, 64, 65, 100] {
             let lower: Vec<f64> = (0..dimension).map(|j| -1.0 - j as f64 * 0.1).collect();
             let upper: Vec<f64> = (0..dimension).map(|j| 2.0 + j as f64 * 0.05).collect();
             let velocity_max: Vec<f64> = (0..dimension).map(|j| 0.5 + j as f64 * 0.3).collect();
@@ -1440,7 +1541,7 @@ mod tests {
 
     #[test]
     fn runs_are_the_same_portable_and_for_the_cpu() {
-        // Dimensions below, at and above the chunk of the update, both boundaries, serial and
+        // Dimensions below, at and above the block of the update, both boundaries, serial and
         // in a pool of two threads: every position and velocity of every generation has the
         // same bits whether the update is the portable build or the CPU's (AVX-512 here).
         let pool = rayon::ThreadPoolBuilder::new()

@@ -201,15 +201,19 @@ impl Stream {
         }
     }
 
-    /// The stream's next `count` words, and the stream advanced past them, if the buffer holds
-    /// them all once it holds the next word; otherwise `None`, and the stream stays where it
-    /// is ([`Stream::fill`] then gives the words).
+    /// The stream's next words, as many as the buffer holds once it holds the next word, up
+    /// to `count` and a whole multiple of `unit`, and the stream advanced past them; `None`
+    /// (the stream where it is) if the buffer holds fewer than `unit`.
     #[inline(always)]
-    pub(crate) fn take(&mut self, count: usize, isa: impl Isa) -> Option<&[u32]> {
+    pub(crate) fn take_most(&mut self, count: usize, unit: usize, isa: impl Isa) -> Option<&[u32]> {
         let start = self.start(isa);
-        let words = self.buffer.as_flattened().get(start..start + count)?;
-        self.word = (self.word + count as u128) & WORD_MASK;
-        Some(words)
+        let held = (BLOCK * LANES - start).min(count);
+        let take = held - held % unit.max(1);
+        if take == 0 {
+            return None;
+        }
+        self.word = (self.word + take as u128) & WORD_MASK;
+        self.buffer.as_flattened().get(start..start + take)
     }
 
     /// Where the next word is in the buffer. If it is not there, the [`LANES`] blocks from the
@@ -519,23 +523,35 @@ mod tests {
     }
 
     #[test]
-    fn take_gives_the_words_fill_gives() {
-        // `take` where the buffer holds the words, `fill` where it does not, in turns, from
-        // even and odd positions: the words run on as `next_u32`'s do, and a refused `take`
-        // leaves the stream where it was.
-        for word in [0, 1, 8, 250] {
+    fn take_most_gives_the_words_fill_gives() {
+        // `take_most` in whole units of 4 (as the update takes dimensions) as far as the buffer
+        // holds them, `fill` for the rest, in turns, from even and odd positions: the words run
+        // on as `next_u32`'s do, and a refused `take_most` leaves the stream where it was.
+        for word in [0, 1, 8, 250, 254] {
             let mut rng = reference(21, 6, word);
             let mut ours = Stream::new(21, 6, word);
-            for count in [4, 120, 120, 7, 120, 256, 3, 120, 120, 120, 255] {
+            for count in [4, 120, 120, 8, 120, 256, 4, 120, 120, 120, 252, 1000] {
                 let expected: Vec<u32> = (0..count).map(|_| rng.next_u32()).collect();
-                let before = ours.word_pos();
-                let taken = ours.take(count, Portable).map(<[u32]>::to_vec);
-                let words = taken.unwrap_or_else(|| {
-                    assert_eq!(ours.word_pos(), before);
-                    let mut words = vec![0; count];
-                    ours.fill(&mut words, Portable);
-                    words
-                });
+                let mut words = Vec::new();
+                while words.len() < count {
+                    let before = ours.word_pos();
+                    let left = count - words.len();
+                    match ours.take_most(left, 4, Portable) {
+                        Some(taken) => {
+                            assert!(!taken.is_empty() && taken.len() <= left);
+                            assert_eq!(taken.len() % 4, 0);
+                            words.extend_from_slice(taken);
+                        }
+                        None => {
+                            // Fewer than 4 words left in the buffer: the position is odd.
+                            assert_eq!(ours.word_pos(), before);
+                            assert_ne!(before % 4, 0);
+                            let mut one = [0; 4];
+                            ours.fill(&mut one, Portable);
+                            words.extend_from_slice(&one);
+                        }
+                    }
+                }
                 assert_eq!(words, expected, "word {word}, {count} words");
                 assert_eq!(ours.word_pos(), rng.get_word_pos() & WORD_MASK);
             }
