@@ -1044,9 +1044,17 @@ and are read from there, instead of gathered, while every lane's state stays in 
 it was last evaluated in, which is almost always the case from one RK4 stage to the next and \
 from one period to the next; the gathers had been nearly half of the profile, and this took \
 about a quarter off per lane-period, measured the same way (the same bits: the coefficients \
-are the table's). What \
-did not pay: copying each lane's interval row instead of gathering (slower), and the AVX2 \
-build against the portable one (slower here, its gathers). Early abandon empties a batch lane \
+are the table's). Then plain lane loops instead of `core::array::from_fn` in the laws and the \
+RK4 gain: the compiler had left some of those calls out of line, as baseline SSE2 code on \
+the loop's critical path (about 5 % of the profile; interleaved runs in commit 5206f92). \
+Then blocks of 32 lanes (four vectors) with AVX-512 for batches of more than 16 \
+(`scenarios::InstructionSet::block`): at 16 lanes the kernel still waits on its dependency \
+chains, and four vectors per step give the core more of them to overlap (the kernels table: \
+20, 32 and 64 lanes; the runs against blocks of 16 in commit 96cd5cc). What did not pay: copying each lane's interval row instead of gathering (slower), the \
+AVX2 build against the portable one (slower here, its gathers), blocks of 24 (slower at 32 \
+lanes) and of 64 (no faster at 64 and 128 lanes), the RK4 slopes summed as they come so \
+that fewer values stay live (no faster), and the kept intervals compared by their rounded \
+value instead of their index (no faster). Early abandon empties a batch lane \
 by lane, and a block costs the same until its last lane ends, so `SimdPath::Auto` keeps \
 batches of fewer than 8 on the scalar lockstep (the batch table above).\n\
 - **Robust races** (`crates/scenarios/src/robust.rs`): the samples of a robust candidate run \
@@ -1066,6 +1074,13 @@ as before, so costs and tuned gains are bit-identical to one at a time (the robu
 - **Serial generations for cheap fitness** (`crates/pso/src/solver.rs`, `Parallelism::Auto`): \
 a generation measured below the hand-off threshold runs on the calling thread with no rayon \
 call; the same batches either way.\n\
+- **The update in blocks** (`crates/pso/src/solver.rs`, `update_dims`): Eqs. (11)-(12) by \
+blocks of 8 dimensions as arrays, the last partial block taken from the block that ends the \
+particle, so a 30-dimension particle runs as vector code throughout (the compiler had run \
+its tail as scalar code with branches), and the words of as many dimensions as the \
+stream's buffer holds read in place (`Stream::take_most`), where every second generation \
+had copied a particle's words with `memmove` (about 5 % less time on sphere-30, interleaved \
+runs in commit cb399e4); the same bits (`bulk_update_is_the_update_one_draw_at_a_time`).\n\
 - **Tried and dropped.** A structure-of-arrays lockstep (one vector per quantity, zipped \
 iterators): more instructions than the per-lane structs (callgrind). Inlined polynomial \
 `exp`/`ln` for the closed form: slower than libm (this file at commit eb78e43); the table \
@@ -1075,12 +1090,13 @@ the reference and disturbance precomputed for the run, so a finished lane takes 
 particle at once and both threads share one queue per generation): the per-lane bookkeeping \
 cost more per period than the better balance saved, in alternating runs against this code.\n\n\
 ## What the profile shows\n\n\
-`perf record -e cpu-clock` of the vector kernel (AVX-512, 32 lanes with spread gains, a \
-throwaway example): 91 % in the inlined kernel and flat, no line above 7 %. The largest are \
-the kept-interval checks (about 10 %: the first instruction that waits on each stage's \
-state, i.e. the stage chains' latency), the RK4 stage arithmetic (about 12 %), Estrin's \
-polynomials (about 10 %), and the ISMC law with its odd power and switching (about 15 %); the \
-reference and disturbance waveforms (once per period for all lanes) 2 %. No libm function \
+`perf record -e cpu-clock` of the vector kernel (AVX-512, 32 lanes in one block of 32 with \
+spread gains, a throwaway example): 96 % in the inlined kernel and flat. The largest are the \
+kept-interval checks (about 12 %: the first instruction that waits on each stage's state), \
+Estrin's polynomials (about 12 %), the odd power (about 10 %) and the RK4 stage arithmetic; \
+the reference and disturbance waveforms (once per period for all lanes) about 4 %. The \
+paper's tuning runs 10 lanes per thread in a block of 16, where the block still waits on its \
+chains (the kernels table's 10 lanes against 32). No libm function \
 and almost no gather is left. The two-thread wall time depends on how evenly the batches of \
 a generation split (the balance bound above) and on other processes: a process that holds one \
 core for part of the run stalls every generation's second half, which is why the full \

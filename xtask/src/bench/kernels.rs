@@ -12,7 +12,7 @@ use scenarios::{
 use crate::Error;
 
 /// Lanes of one lockstep measured.
-pub(crate) const LANES: [usize; 5] = [5, 10, 16, 20, 32];
+pub(crate) const LANES: [usize; 6] = [5, 10, 16, 20, 32, 64];
 
 /// The kernels measured: a label and the path (a build the CPU lacks is skipped).
 pub(crate) fn kernels() -> Vec<(&'static str, SimdPath)> {
