@@ -1171,14 +1171,10 @@ fn update_dims(
     let n = x.len();
     if n < LANES {
         for j in 0..n {
-            let (r1, r2) = (
-                unit(draw(&words[4 * j..4 * j + 2])),
-                unit(draw(&words[4 * j + 2..4 * j + 4])),
-            );
             (x[j], v[j]) = update_one(
                 (x[j], v[j], p[j], g[j]),
                 (lo[j], hi[j], v_max[j]),
-                (r1, r2),
+                &words[4 * j..4 * j + 4],
                 coefficients,
                 bound,
             );
@@ -1241,14 +1237,10 @@ fn update_block(
     let words = &words[..4 * LANES];
     let (mut xs, mut vs) = ([0.0; LANES], [0.0; LANES]);
     for j in 0..LANES {
-        let (r1, r2) = (
-            unit(draw(&words[4 * j..4 * j + 2])),
-            unit(draw(&words[4 * j + 2..4 * j + 4])),
-        );
         (xs[j], vs[j]) = update_one(
             (x[j], v[j], p[j], g[j]),
             (lo[j], hi[j], v_max[j]),
-            (r1, r2),
+            &words[4 * j..4 * j + 4],
             coefficients,
             bound,
         );
@@ -1257,15 +1249,16 @@ fn update_block(
 }
 
 /// Eqs. (11) and (12) and the bounds for one dimension: `(x, v, p, g)`, `(lower, upper,
-/// v_max)`, the draws `(r1, r2)` and `[inertia, c1, c2]`; the new `(x, v)`.
+/// v_max)`, its four words (`r1`, then `r2`) and `[inertia, c1, c2]`; the new `(x, v)`.
 #[inline(always)]
 fn update_one(
     (x0, v0, p, g): (f64, f64, f64, f64),
     (lo, hi, v_max): (f64, f64, f64),
-    (r1, r2): (f64, f64),
+    words: &[u32],
     [inertia, c1, c2]: [f64; 3],
     bound: &impl Fn(f64, f64, f64, f64) -> (f64, f64),
 ) -> (f64, f64) {
+    let (r1, r2) = (unit(draw(&words[..2])), unit(draw(&words[2..4])));
     // Eq. (11) with χ1 = C1·r1, χ2 = C2·r2.
     let vel = inertia * v0 + c1 * r1 * (p - x0) + c2 * r2 * (g - x0);
     // `vel.clamp(-v_max, v_max)` without its check that `-v_max <= v_max`, which the builder
