@@ -187,7 +187,7 @@ impl Stream {
     /// `ChaCha8Rng::next_u32` would return one after another.
     ///
     /// Inlined, so that it is compiled for the caller's instruction set, whose shuffles `isa`
-    /// gives (as for [`Stream::take`]).
+    /// gives (as for [`Stream::take_most`]).
     #[inline(always)]
     pub(crate) fn fill(&mut self, words: &mut [u32], isa: impl Isa) {
         let mut done = 0;
