@@ -212,8 +212,9 @@ impl Stream {
         if take == 0 {
             return None;
         }
+        let words = self.buffer.as_flattened().get(start..start + take)?;
         self.word = (self.word + take as u128) & WORD_MASK;
-        self.buffer.as_flattened().get(start..start + take)
+        Some(words)
     }
 
     /// Where the next word is in the buffer. If it is not there, the [`LANES`] blocks from the
