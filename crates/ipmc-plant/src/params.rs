@@ -299,11 +299,7 @@ impl Plant {
     ) -> [[f64; B]; 2] {
         let (mut sqrt_g, mut ratio, inside) = self.table.lookup_lanes(x, kept);
         if inside.contains(&false) {
-            for i in 0..B {
-                if !inside[i] {
-                    (sqrt_g[i], ratio[i]) = model::closed_forms(x[i]);
-                }
-            }
+            outside_lanes(x, &inside, &mut sqrt_g, &mut ratio);
         }
         [sqrt_g, ratio]
     }
@@ -324,11 +320,7 @@ impl Plant {
     ) -> [f64; B] {
         let (mut ratio, inside) = self.table.ratio_lanes(x, kept);
         if inside.contains(&false) {
-            for i in 0..B {
-                if !inside[i] {
-                    ratio[i] = model::closed_forms(x[i]).1;
-                }
-            }
+            outside_lanes(x, &inside, &mut [0.0; B], &mut ratio);
         }
         ratio
     }
@@ -378,6 +370,24 @@ impl Plant {
             Ok(())
         } else {
             Err(PlantError::OutOfDomain { value: x })
+        }
+    }
+}
+
+/// The closed forms for the lanes outside the table (rare: the state left [0, 16)), out of
+/// line so that the vector loop stays small: inlined, one copy per lane of `exp`, `ln` and
+/// `sqrt` spread the hot loop's code over more than the instruction cache holds.
+#[cold]
+#[inline(never)]
+fn outside_lanes<const B: usize>(
+    x: &[f64; B],
+    inside: &[bool; B],
+    sqrt_g: &mut [f64; B],
+    ratio: &mut [f64; B],
+) {
+    for i in 0..B {
+        if !inside[i] {
+            (sqrt_g[i], ratio[i]) = model::closed_forms(x[i]);
         }
     }
 }

@@ -92,8 +92,9 @@ impl Table {
 /// table, lane by lane. The values are the same bits either way.
 #[derive(Debug, Clone, Copy)]
 pub struct LaneIntervals<const B: usize> {
-    /// Each lane's interval (`usize::MAX`: none yet).
-    index: [usize; B],
+    /// Each lane's interval centre n (the interval's index as a float, exact; NaN: none
+    /// yet), so that t = 16·x − n needs one subtraction once the interval is known.
+    centre: [f64; B],
     /// Its coefficients, `[function][k][lane]`.
     c: [[[f64; B]; DEGREE + 1]; 2],
 }
@@ -109,7 +110,7 @@ impl<const B: usize> LaneIntervals<B> {
     #[must_use]
     pub fn new() -> Self {
         Self {
-            index: [usize::MAX; B],
+            centre: [f64::NAN; B],
             c: [[[0.0; B]; DEGREE + 1]; 2],
         }
     }
@@ -117,28 +118,30 @@ impl<const B: usize> LaneIntervals<B> {
     /// Forgets lane `lane`'s interval (its state was replaced): the block's next evaluation
     /// gathers again. Out-of-range lanes are ignored.
     pub fn forget(&mut self, lane: usize) {
-        if let Some(index) = self.index.get_mut(lane) {
-            *index = usize::MAX;
+        if let Some(centre) = self.centre.get_mut(lane) {
+            *centre = f64::NAN;
         }
     }
 
-    /// Whether every lane of `p` lies in the interval kept for it.
+    /// Whether every lane of `p` lies in the interval kept for it (a NaN centre never does).
+    /// Compared as floats, so that the check stays in vector registers.
     #[inline(always)]
     fn holds(&self, p: &LanePoints<B>) -> bool {
-        let mut differ = 0u64;
+        let mut same = true;
         for i in 0..B {
-            differ += u64::from(p.index[i] != self.index[i]);
+            same &= p.centre[i] == self.centre[i];
         }
-        differ == 0
+        same
     }
 }
 
-/// Where `B` lanes fall in the table: whether inside, x (0 outside), t and the interval.
+/// Where `B` lanes fall in the table: whether inside, x (0 outside), s = 16·x and the
+/// interval's centre n (t = s − n).
 struct LanePoints<const B: usize> {
     inside: [bool; B],
     x: [f64; B],
-    t: [f64; B],
-    index: [usize; B],
+    s: [f64; B],
+    centre: [f64; B],
 }
 
 #[allow(
@@ -151,7 +154,9 @@ impl Table {
     /// (a lane outside gets the values of x = 0; the caller uses the closed forms there).
     ///
     /// Each step is the scalar step on every lane (no fused multiply-add, the same order), so
-    /// the compiler can vectorize the arithmetic; the coefficients are gathered.
+    /// the compiler can vectorize the arithmetic; the coefficients are gathered. t = s − n
+    /// takes n from `kept` (the same value once the check passed), so the chain from x to t
+    /// does not wait for the rounding that finds the interval.
     #[inline(always)]
     pub(crate) fn lookup_lanes<const B: usize>(
         self,
@@ -161,10 +166,11 @@ impl Table {
         let points = Self::points(x);
         if !kept.holds(&points) {
             kept.c = [self.gather(&points, 0), self.gather(&points, 1)];
-            kept.index = points.index;
+            kept.centre = points.centre;
         }
-        let g_over_x = estrin(&kept.c[0], &points.t);
-        let ratio = estrin(&kept.c[1], &points.t);
+        let t = local(&points.s, &kept.centre);
+        let g_over_x = estrin(&kept.c[0], &t);
+        let ratio = estrin(&kept.c[1], &t);
         let mut sqrt_g = [0.0; B];
         for i in 0..B {
             sqrt_g[i] = points.x[i] * g_over_x[i];
@@ -183,9 +189,9 @@ impl Table {
     ) -> ([f64; B], [bool; B]) {
         let points = Self::points(x);
         let ratio = if kept.holds(&points) {
-            estrin(&kept.c[1], &points.t)
+            estrin(&kept.c[1], &local(&points.s, &kept.centre))
         } else {
-            estrin(&self.gather(&points, 1), &points.t)
+            estrin(&self.gather(&points, 1), &local(&points.s, &points.centre))
         };
         (ratio, points.inside)
     }
@@ -196,17 +202,15 @@ impl Table {
         let mut p = LanePoints {
             inside: [false; B],
             x: [0.0; B],
-            t: [0.0; B],
-            index: [0; B],
+            s: [0.0; B],
+            centre: [0.0; B],
         };
         for i in 0..B {
             p.inside[i] = (0.0..TABLE_END).contains(&x[i]);
             p.x[i] = if p.inside[i] { x[i] } else { 0.0 };
-            let s = p.x[i] * PER_UNIT;
-            let rounded = s + ROUNDER;
-            p.t[i] = s - (rounded - ROUNDER);
-            // At most 256 for x in [0, 16): the `min` only tells the compiler so.
-            p.index[i] = ((rounded.to_bits() & LOW_BITS) as usize).min(INTERVALS - 1);
+            p.s[i] = p.x[i] * PER_UNIT;
+            // Exact: the integer nearest to s, 0 ≤ n ≤ 256 for x in [0, 16).
+            p.centre[i] = (p.s[i] + ROUNDER) - ROUNDER;
         }
         p
     }
@@ -216,14 +220,33 @@ impl Table {
     #[inline(always)]
     fn gather<const B: usize>(self, p: &LanePoints<B>, f: usize) -> [[f64; B]; DEGREE + 1] {
         let f = f.min(1);
+        let mut index = [0usize; B];
+        for i in 0..B {
+            // n is an integer in [0, 256]: exact; the `min` only tells the compiler so.
+            index[i] = (p.centre[i] as usize).min(INTERVALS - 1);
+        }
         let mut c = [[0.0; B]; DEGREE + 1];
         for (k, ck) in c.iter_mut().enumerate() {
             for i in 0..B {
-                ck[i] = self.0[p.index[i]][k][f];
+                ck[i] = self.0[index[i]][k][f];
             }
         }
         c
     }
+}
+
+/// t = s − n per lane, as [`Table::lookup`] computes it.
+#[allow(
+    clippy::needless_range_loop,
+    reason = "lane loops index several arrays at once; the indexed form is what vectorizes"
+)]
+#[inline(always)]
+fn local<const B: usize>(s: &[f64; B], centre: &[f64; B]) -> [f64; B] {
+    let mut t = [0.0; B];
+    for i in 0..B {
+        t[i] = s[i] - centre[i];
+    }
+    t
 }
 
 /// An interpolant with coefficients `c` at the lanes' local variables `t`, by Estrin's
@@ -504,7 +527,7 @@ mod tests {
         let (_, before, _) = table.lookup_lanes(&[3.0, 3.0], &mut kept);
         kept.forget(1);
         kept.forget(7);
-        assert_eq!(kept.index[1], usize::MAX);
+        assert!(kept.centre[1].is_nan());
         let (_, after, _) = table.lookup_lanes(&[3.0, 3.0], &mut kept);
         assert_eq!(before.map(f64::to_bits), after.map(f64::to_bits));
     }
