@@ -742,10 +742,12 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
             let (mut overshoot, mut e2s, mut abs_es) = (lp.overshoot[b], lp.e2[b], lp.abs_e[b]);
             let (mut t_abs_es, mut t_e2s) = (lp.t_abs_e[b], lp.t_e2[b]);
             let (mut variation, mut peak_u) = (lp.variation[b], lp.peak_u[b]);
+            let mut abs_e_k = [0.0; B];
             for i in 0..B {
                 let e = y[i] - r;
                 overshoot[i] = overshoot[i].max(e * direction);
                 let (e2, abs_e) = (e * e, e.abs());
+                abs_e_k[i] = abs_e;
                 e2s[i] += e2;
                 abs_es[i] += abs_e;
                 t_abs_es[i] += t * abs_e;
@@ -762,9 +764,11 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
             (lp.variation[b], lp.peak_u[b]) = (variation, peak_u);
             for (peaks, &onset) in lp.peaks.iter_mut().zip(onsets) {
                 if t >= onset && t <= onset + ONSET_WINDOW {
+                    let mut peak = peaks[b];
                     for i in 0..B {
-                        peaks[b][i] = peaks[b][i].max((y[i] - r).abs());
+                        peak[i] = peak[i].max(abs_e_k[i]);
                     }
+                    peaks[b] = peak;
                 }
             }
             lp.u[b] = u;
