@@ -299,7 +299,7 @@ impl Plant {
     ) -> [[f64; B]; 2] {
         let (mut sqrt_g, mut ratio, inside) = self.table.lookup_lanes(x, kept);
         if inside.contains(&false) {
-            outside_lanes(x, &inside, &mut sqrt_g, &mut ratio);
+            [sqrt_g, ratio] = outside_lanes(x, &inside, [sqrt_g, ratio]);
         }
         [sqrt_g, ratio]
     }
@@ -320,7 +320,7 @@ impl Plant {
     ) -> [f64; B] {
         let (mut ratio, inside) = self.table.ratio_lanes(x, kept);
         if inside.contains(&false) {
-            outside_lanes(x, &inside, &mut [0.0; B], &mut ratio);
+            [_, ratio] = outside_lanes(x, &inside, [[0.0; B], ratio]);
         }
         ratio
     }
@@ -375,21 +375,22 @@ impl Plant {
 }
 
 /// The closed forms for the lanes outside the table (rare: the state left [0, 16)), out of
-/// line so that the vector loop stays small: inlined, one copy per lane of `exp`, `ln` and
+/// line so that the vector loop stays small (the values in and out by value, so that the hot
+/// path need not keep them in memory for it): inlined, one copy per lane of `exp`, `ln` and
 /// `sqrt` spread the hot loop's code over more than the instruction cache holds.
 #[cold]
 #[inline(never)]
 fn outside_lanes<const B: usize>(
     x: &[f64; B],
     inside: &[bool; B],
-    sqrt_g: &mut [f64; B],
-    ratio: &mut [f64; B],
-) {
+    [mut sqrt_g, mut ratio]: [[f64; B]; 2],
+) -> [[f64; B]; 2] {
     for i in 0..B {
         if !inside[i] {
             (sqrt_g[i], ratio[i]) = model::closed_forms(x[i]);
         }
     }
+    [sqrt_g, ratio]
 }
 
 #[cfg(test)]

@@ -169,11 +169,14 @@ impl Table {
             kept.centre = points.centre;
         }
         let t = local(&points.s, &kept.centre);
-        let g_over_x = estrin(&kept.c[0], &t);
-        let ratio = estrin(&kept.c[1], &t);
+        // One loop for both interpolants and the product: with the polynomials in a loop of
+        // their own, their results went through the stack and came back in odd-sized pieces
+        // the stores could not forward.
         let mut sqrt_g = [0.0; B];
+        let mut ratio = [0.0; B];
         for i in 0..B {
-            sqrt_g[i] = points.x[i] * g_over_x[i];
+            sqrt_g[i] = points.x[i] * estrin_at(&kept.c[0], i, t[i]);
+            ratio[i] = estrin_at(&kept.c[1], i, t[i]);
         }
         (sqrt_g, ratio, points.inside)
     }
@@ -259,15 +262,20 @@ fn local<const B: usize>(s: &[f64; B], centre: &[f64; B]) -> [f64; B] {
 fn estrin<const B: usize>(c: &[[f64; B]; DEGREE + 1], t: &[f64; B]) -> [f64; B] {
     let mut v = [0.0; B];
     for i in 0..B {
-        let t = t[i];
-        let t2 = t * t;
-        let t4 = t2 * t2;
-        let low = c[0][i] + c[1][i] * t;
-        let mid = c[2][i] + c[3][i] * t;
-        let high = c[4][i] + c[5][i] * t;
-        v[i] = (low + t2 * mid) + t4 * high;
+        v[i] = estrin_at(c, i, t[i]);
     }
     v
+}
+
+/// Lane `i` of [`estrin`].
+#[inline(always)]
+fn estrin_at<const B: usize>(c: &[[f64; B]; DEGREE + 1], i: usize, t: f64) -> f64 {
+    let t2 = t * t;
+    let t4 = t2 * t2;
+    let low = c[0][i] + c[1][i] * t;
+    let mid = c[2][i] + c[3][i] * t;
+    let high = c[4][i] + c[5][i] * t;
+    (low + t2 * mid) + t4 * high
 }
 
 /// Every handle points to the one table.

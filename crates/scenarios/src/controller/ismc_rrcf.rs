@@ -228,11 +228,12 @@ impl<const B: usize> LaneState<B> for IsmcRrcfLanes<B> {
             [true; B]
         };
         let ts = self.ts;
-        let mut next = integral;
+        // A select on every lane (a conditional store per lane was split into odd pieces that
+        // the next period's load could not take from the store buffer).
+        let mut next = [0.0; B];
         for i in 0..B {
-            if allowed[i] {
-                next[i] = integral[i] + e1[i] * ts;
-            }
+            let advanced = integral[i] + e1[i] * ts;
+            next[i] = if allowed[i] { advanced } else { integral[i] };
         }
         self.integral[b] = next;
         u
