@@ -1050,11 +1050,31 @@ the loop's critical path (about 5 % of the profile; interleaved runs in commit 5
 Then blocks of 32 lanes (four vectors) with AVX-512 for batches of more than 16 \
 (`scenarios::InstructionSet::block`): at 16 lanes the kernel still waits on its dependency \
 chains, and four vectors per step give the core more of them to overlap (the kernels table: \
-20, 32 and 64 lanes; the runs against blocks of 16 in commit 96cd5cc). What did not pay: copying each lane's interval row instead of gathering (slower), the \
-AVX2 build against the portable one (slower here, its gathers), blocks of 24 (slower at 32 \
-lanes) and of 64 (no faster at 64 and 128 lanes), the RK4 slopes summed as they come so \
-that fewer values stay live (no faster), and the kept intervals compared by their rounded \
-value instead of their index (no faster). Early abandon empties a batch lane \
+20, 32 and 64 lanes; the runs against blocks of 16 in commit 96cd5cc). Then the kept \
+intervals by their centre: the check that every lane is still in its interval had compiled \
+to scalar code (each lane's index moved out of the vector and compared in a general \
+register, about 100 instructions per table evaluation, four evaluations per period); each \
+lane's interval centre n is now kept as the exact float (s + R) − R and compared in vector \
+registers with one AND-reduced flag, and t = 16·x − n takes n from the kept centre, so t \
+no longer waits for the rounding that finds the interval; the lanes outside the table take \
+the closed forms in one cold out-of-line function (the inlined per-lane copies of `exp`, \
+`ln` and `sqrt` had spread the hot loop over 53 KB of code, now 26 KB): about 13 % less \
+time per lane-period at 10 lanes and 20 % at 32 (interleaved runs in commit aeb69ed; the \
+same bits). Then loads the store buffer can forward: the compiler had stored some 16-lane \
+arrays as two vectors and read them back in pieces of 1 + 8 + 4 + 2 + 1 lanes, which wait \
+until the stores reach the cache (the table's output interpolant, computed in a loop of its \
+own before the product with x; the table results kept in memory for the cold closed-form \
+call; the ISMC-RRCF integral, stored lane by lane under a condition); now one lane loop, \
+values in and out of the cold call, and a select on every lane: about 11 % less at 10 lanes \
+(interleaved runs in commit ca94ab6; the same bits; the same select in the PID lanes \
+measured no faster and was left out). What did not pay: copying each lane's interval row instead of gathering \
+(slower), the AVX2 build against the portable one (slower here, its gathers), blocks of 24 \
+(slower at 32 lanes) and of 64 (no faster at 64 and 128 lanes), the RK4 slopes summed as \
+they come so that fewer values stay live (no faster), the kept centres checked by a count \
+of differing lanes (no faster: the compiler counted the mask bit by bit), one all-inside \
+flag in place of the per-lane inside flags (much slower, 34.7 against 23.6 ns at 10 lanes), \
+and the reference and disturbance computed for the whole run before the loop (no faster). \
+Early abandon empties a batch lane \
 by lane, and a block costs the same until its last lane ends, so `SimdPath::Auto` keeps \
 batches of fewer than 8 on the scalar lockstep (the batch table above).\n\
 - **Robust races** (`crates/scenarios/src/robust.rs`): the samples of a robust candidate run \
@@ -1094,10 +1114,18 @@ cost more per period than the better balance saved, in alternating runs against 
 spread gains, a throwaway example): 96 % in the inlined kernel and flat. The largest are the \
 kept-interval checks (about 12 %: the first instruction that waits on each stage's state), \
 Estrin's polynomials (about 12 %), the odd power (about 10 %) and the RK4 stage arithmetic; \
-the reference and disturbance waveforms (once per period for all lanes) about 4 %. The \
-paper's tuning runs 10 lanes per thread in a block of 16, where the block still waits on its \
-chains (the kernels table's 10 lanes against 32). No libm function \
-and almost no gather is left. The two-thread wall time depends on how evenly the batches of \
+the reference and disturbance waveforms (once per period for all lanes) about 4 %. No libm \
+function and almost no gather is left. The paper's tuning runs 10 lanes per thread in a \
+block of 16, and a block of 16 costs about the same per period with 1 live lane as with 16 \
+(about 195 ns, throwaway runs after the steps above), against about 135–150 ns for one lane \
+on the scalar lockstep, which is that lane's dependency chain. What holds the block is not \
+that chain's control half: before the last two steps, with the law fed the previous \
+period's output (off the chain, a throwaway that changes the run) and without the metrics, \
+the abandon check and the waveforms, a block of 16 still cost about 80 % of its full \
+period. The samples gather on loads and on the first use of long-latency results (the \
+boundary layer's division, the odd power's table reads); this machine has no hardware \
+counters to tell the front end from memory ordering. The \
+two-thread wall time depends on how evenly the batches of \
 a generation split (the balance bound above) and on other processes: a process that holds one \
 core for part of the run stalls every generation's second half, which is why the full \
 tunings are run in interleaved rounds and the fastest is kept.\n";
