@@ -65,9 +65,10 @@ pub enum SimdPath {
 
 impl SimdPath {
     /// The smallest batch [`SimdPath::Auto`] runs on the vector kernel: half a block of 16
-    /// (AVX-512) or a whole block of 8 (the portable build). On the machine of
-    /// `docs/PERFORMANCE.md` the tuning's batches of 7 and 10 ran faster on the vector kernel,
-    /// batches of 4 slower, 5 about the same.
+    /// (AVX-512) or a whole block of 8 (AVX2 and the portable build). On the machine of
+    /// `docs/PERFORMANCE.md` a batch of 5 ran slower on the AVX2 build than on the scalar
+    /// lockstep and about as fast on the portable one (its kernels table); with AVX-512 the
+    /// tuning's batches of 4 and more ran faster on the vector kernel (its batch table).
     pub const AUTO_MIN_LANES: usize = 8;
 }
 
