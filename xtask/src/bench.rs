@@ -1059,7 +1059,7 @@ registers with one AND-reduced flag, and t = 16·x − n takes n from the kept c
 no longer waits for the rounding that finds the interval; the lanes outside the table take \
 the closed forms in one cold out-of-line function (the inlined per-lane copies of `exp`, \
 `ln` and `sqrt` had spread the hot loop over 53 KB of code, now 26 KB): about 13 % less \
-time per lane-period at 10 lanes and 20 % at 32 (interleaved runs in commit aeb69ed; the \
+time per lane-period at 10 lanes and 20 % at 32 (interleaved runs in commit 5e95b2c; the \
 same bits). Then loads the store buffer can forward: the compiler had stored some 16-lane \
 arrays as two vectors and read them back in pieces of 1 + 8 + 4 + 2 + 1 lanes, which wait \
 until the stores reach the cache (the table's output interpolant, computed in a loop of its \
