@@ -909,11 +909,12 @@ fn document(d: &Document<'_>) -> String {
          on) and {threads} threads, best of two, on the scalar lockstep and on the vector kernel \
          ({}, forced with `SimdPath::Force`). Early abandon empties the lanes of a batch one by \
          one, which the scalar lockstep turns into saved work and a vector block does not, so \
-         `SimdPath::Auto` keeps batches of fewer than `SimdPath::AUTO_MIN_LANES` (8) on the \
-         scalar lockstep; the default batch is 10 (`TuneSettings::default`). The result does \
-         not depend on either choice.\n\n\
+         `SimdPath::Auto` keeps batches of fewer than `InstructionSet::auto_min_lanes` ({} \
+         here; 8 for AVX2 and the portable build) on the scalar lockstep; the default batch is \
+         10 (`TuneSettings::default`). The result does not depend on either choice.\n\n\
          | Batch size | Scalar lockstep [s] | Vector kernel [s] |\n|---|---|---|",
-        InstructionSet::preferred().name()
+        InstructionSet::preferred().name(),
+        InstructionSet::preferred().auto_min_lanes()
     );
     for (batch, [scalar, vector]) in d.batch_rows {
         let _ = writeln!(s, "| {batch} | {scalar:.2} | {vector:.2} |");
@@ -1076,7 +1077,9 @@ flag in place of the per-lane inside flags (much slower, 34.7 against 23.6 ns at
 and the reference and disturbance computed for the whole run before the loop (no faster). \
 Early abandon empties a batch lane \
 by lane, and a block costs the same until its last lane ends, so `SimdPath::Auto` keeps \
-batches of fewer than 8 on the scalar lockstep (the batch table above).\n\
+small batches on the scalar lockstep (`InstructionSet::auto_min_lanes`: fewer than 4 lanes \
+with AVX-512, fewer than 8 with AVX2 and the portable build; 8 for all before the steps \
+above, the batch table above).\n\
 - **Robust races** (`crates/scenarios/src/robust.rs`): the samples of a robust candidate run \
 worst first, in the order the global best's sample costs give (fixed per generation, so it \
 does not depend on the threads), each sample's cost kept at its index so that a completed \

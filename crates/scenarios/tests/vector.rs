@@ -214,10 +214,10 @@ fn batches_without_a_vector_form_or_too_small_for_auto_run_on_the_scalar_lockste
         vector_path(&both, &two[..1]),
         Some(InstructionSet::Portable)
     );
-    // Auto: batches of `AUTO_MIN_LANES` or more on the preferred instruction set, smaller
+    // Auto: batches of `auto_min_lanes` or more on the preferred instruction set, smaller
     // ones on the scalar lockstep.
     let auto = evaluator.clone().with_simd(SimdPath::Auto);
-    let min = SimdPath::AUTO_MIN_LANES;
+    let min = InstructionSet::preferred().auto_min_lanes();
     let lanes = |n: usize| vec![ismc.build(model).unwrap(); n];
     assert_eq!(auto.closed_loop().vector_path(&lanes(min - 1), &[]), None);
     for n in [min, 16, 33] {

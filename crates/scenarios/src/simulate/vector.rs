@@ -23,7 +23,7 @@
 //! place and the freed slot becomes a copy of lane 0, so the live lanes stay packed at the
 //! front and a block of only copies is no longer computed. Finishing costs a mask test per
 //! block and period. But a block costs the same however few of its lanes live, which is why
-//! [`SimdPath::Auto`] sends only batches of [`SimdPath::AUTO_MIN_LANES`] or more here.
+//! [`SimdPath::Auto`] sends only batches of [`InstructionSet::auto_min_lanes`] or more here.
 //!
 //! Which batches run here: the IPMC's [`TruePlant`] with an ISMC-RRCF (fixed boundary layer)
 //! or PID controller on every lane, all lanes sharing the controller's options. Anything else
@@ -48,7 +48,7 @@ use crate::{AnyController, IsmcRrcf, Pid, Signal, TruePlant};
 #[non_exhaustive]
 pub enum SimdPath {
     /// The vector kernel where it is measured faster: for a batch of at least
-    /// [`SimdPath::AUTO_MIN_LANES`] lanes, on [`InstructionSet::preferred`]; smaller batches
+    /// [`InstructionSet::auto_min_lanes`] lanes, on [`InstructionSet::preferred`]; smaller batches
     /// run on the scalar lockstep, whose cost falls with every lane that finishes, where a
     /// block's does not (`docs/PERFORMANCE.md`).
     #[default]
@@ -61,15 +61,6 @@ pub enum SimdPath {
     Force(InstructionSet),
     /// The scalar lockstep for every batch.
     Scalar,
-}
-
-impl SimdPath {
-    /// The smallest batch [`SimdPath::Auto`] runs on the vector kernel: half a block of 16
-    /// (AVX-512) or a whole block of 8 (AVX2 and the portable build). On the machine of
-    /// `docs/PERFORMANCE.md` a batch of 5 ran slower on the AVX2 build than on the scalar
-    /// lockstep and about as fast on the portable one (its kernels table); with AVX-512 the
-    /// tuning's batches of 4 and more ran faster on the vector kernel (its batch table).
-    pub const AUTO_MIN_LANES: usize = 8;
 }
 
 /// The instruction set a vector kernel is built for, and its lanes per block.
@@ -117,7 +108,10 @@ impl InstructionSet {
     #[must_use]
     pub fn of(path: SimdPath, lanes: usize) -> Option<Self> {
         match path {
-            SimdPath::Auto => (lanes >= SimdPath::AUTO_MIN_LANES).then(Self::preferred),
+            SimdPath::Auto => {
+                let isa = Self::preferred();
+                (lanes >= isa.auto_min_lanes()).then_some(isa)
+            }
             SimdPath::Portable => Some(Self::Portable),
             SimdPath::Force(isa) => Some(if isa.is_supported() {
                 isa
@@ -146,6 +140,21 @@ impl InstructionSet {
             Self::Avx512 => "AVX-512 (x86-64-v4)",
             Self::Avx2 => "AVX2 (x86-64-v3)",
             Self::Portable => "portable (baseline)",
+        }
+    }
+
+    /// The smallest batch [`SimdPath::Auto`] runs on the vector kernel built for this
+    /// instruction set; smaller batches run on the scalar lockstep, whose cost falls with
+    /// every lane that finishes, where a block's does not. Measured on the machine of
+    /// `docs/PERFORMANCE.md` (its batch and kernels tables): with AVX-512 a tuning's batches of
+    /// 4 and more ran faster on the vector kernel and batches of 3 slower, so 4 (a quarter of
+    /// a block of 16); with AVX2 a batch of 5 ran slower than on the scalar lockstep and the
+    /// portable build about as fast, so a whole block of 8.
+    #[must_use]
+    pub fn auto_min_lanes(self) -> usize {
+        match self {
+            Self::Avx512 => 4,
+            Self::Avx2 | Self::Portable => 8,
         }
     }
 
@@ -203,7 +212,10 @@ pub(crate) fn lockstep_plants<R: Signal, D: Signal>(
     }
     // Lanes of one candidate over its samples end together, not one by one: the vector
     // kernel for any batch on `Auto`.
-    let isa = InstructionSet::of(closed_loop.simd, n.max(SimdPath::AUTO_MIN_LANES))?;
+    let isa = InstructionSet::of(
+        closed_loop.simd,
+        n.max(InstructionSet::preferred().auto_min_lanes()),
+    )?;
     let plants = Plants { of: plants, groups };
     match Batch::of(controllers)? {
         Batch::IsmcRrcf(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
