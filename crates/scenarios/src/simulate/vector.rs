@@ -48,9 +48,9 @@ use crate::{AnyController, IsmcRrcf, Pid, Signal, TruePlant};
 #[non_exhaustive]
 pub enum SimdPath {
     /// The vector kernel where it is measured faster: for a batch of at least
-    /// [`InstructionSet::auto_min_lanes`] lanes, on [`InstructionSet::preferred`]; smaller batches
-    /// run on the scalar lockstep, whose cost falls with every lane that finishes, where a
-    /// block's does not (`docs/PERFORMANCE.md`).
+    /// [`InstructionSet::auto_min_lanes`] lanes, on [`InstructionSet::preferred`]; smaller
+    /// batches run on the scalar lockstep, whose cost falls with every lane that finishes,
+    /// where a block's does not (`docs/PERFORMANCE.md`).
     #[default]
     Auto,
     /// The vector kernel's portable build (the baseline instruction set, as on a CPU without
