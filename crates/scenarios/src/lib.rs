@@ -35,7 +35,7 @@
 //!   n = 2) and [`Pid`]. [`Scenario::evaluator_of`] gives an [`Evaluator`] on any plant;
 //!   [`tune`] and [`MonteCarlo`] run the scenario's own plant.
 //! - Speed: [`Evaluator::evaluate_lockstep`] runs a batch in lockstep, on the scalar kernel
-//!   or, for IPMC batches of ISMC-RRCF or PID, on a vector kernel built for AVX-512, AVX2 and
+//!   or, for IPMC batches of ISMC-RRCF, PI-RRCF or PID, on a vector kernel built for AVX-512, AVX2 and
 //!   the portable baseline and chosen at run time ([`SimdPath`], [`InstructionSet`]); every
 //!   path gives the same bits. Robust tuning races each candidate's samples worst first
 //!   ([`SampleOrder`]), with the same tuned gains as in the given order.

@@ -1,14 +1,14 @@
 //! The vector kernel: its builds for this CPU's instruction sets (AVX-512 and AVX2 where the
 //! CPU has them), its portable build and the scalar lockstep give the same runs bit for bit,
-//! for ISMC-RRCF and PID batches of any size, with and without the actuator and sensor
+//! for ISMC-RRCF, PI-RRCF (both realizations) and PID batches of any size, with and without the actuator and sensor
 //! stages, early abandon and divergence; and a tuning gives the same gains on every path.
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use scenarios::{
     Actuator, AnyController, ControllerConfig, ControllerKind, Criterion, Cutoff, Evaluator,
-    InstructionSet, Run, Scenario, Sensor, SimdPath, SwitchingKind, TuneSettings, TuningFitness,
-    Uncertainty,
+    InstructionSet, RealizationKind, Run, Scenario, Sensor, SimdPath, SwitchingKind, TuneSettings,
+    TuningFitness, Uncertainty,
 };
 
 /// Every f64 of the runs, bit for bit (Debug prints each float's shortest round-trip form).
@@ -188,6 +188,33 @@ fn pid_batches_with_diverging_lanes_are_bit_identical_on_every_path() {
 }
 
 #[test]
+fn pi_rrcf_batches_of_both_realizations_are_bit_identical_on_every_path() {
+    for (name, scenario) in settings() {
+        for (realization, tau) in [
+            (RealizationKind::Model, None),
+            (RealizationKind::Measured, Some(0.02)),
+        ] {
+            let mut gains = draws(ControllerKind::PiRrcf, 9, 10);
+            // The tuned gains, and gains past the edge where the loop loses stability.
+            gains[0] = vec![8.6, 8669.0];
+            gains[4] = vec![50.0, 20_000.0];
+            let mut config = ControllerConfig::new(ControllerKind::PiRrcf, gains[0].clone());
+            config.realization = Some(realization);
+            config.tau = tau;
+            let scenario = with_controller(&scenario, config);
+            if name == "paper" && realization == RealizationKind::Model {
+                let [(_, scalar), ..] = runs_by_path(&scenario, &gains, &[]);
+                assert!(
+                    scalar.iter().any(|r| !r.outcome.is_completed()),
+                    "a PI-RRCF lane diverges"
+                );
+            }
+            assert_paths_agree(&scenario, &gains, &[], &format!("{name}, {realization:?}"));
+        }
+    }
+}
+
+#[test]
 fn batches_without_a_vector_form_or_too_small_for_auto_run_on_the_scalar_lockstep() {
     let scenario = short(Scenario::paper(), 1.0);
     let evaluator: Evaluator = scenario.evaluator().unwrap().with_simd(SimdPath::Portable);
@@ -198,12 +225,29 @@ fn batches_without_a_vector_form_or_too_small_for_auto_run_on_the_scalar_lockste
     );
     let pid = ControllerConfig::new(ControllerKind::Pid, vec![200.0, 200.0, 0.0]);
     let pi = ControllerConfig::new(ControllerKind::PiRrcf, vec![8.6, 8669.0]);
+    let mut measured = pi.clone();
+    measured.realization = Some(RealizationKind::Measured);
+    let adaptive = ControllerConfig::new(
+        ControllerKind::IsmcRrcfAdaptive,
+        ControllerKind::IsmcRrcfAdaptive
+            .search_bounds()
+            .iter()
+            .map(|b| b.upper)
+            .collect(),
+    );
     let vector_path = |controllers: &[AnyController], cutoffs: &[Option<Cutoff>]| {
         evaluator.closed_loop().vector_path(controllers, cutoffs)
     };
     let mixed = [ismc.build(model).unwrap(), pid.build(model).unwrap()];
     assert_eq!(vector_path(&mixed, &[]), None);
-    assert_eq!(vector_path(&[pi.build(model).unwrap()], &[]), None);
+    assert_eq!(vector_path(&[adaptive.build(model).unwrap()], &[]), None);
+    // PI-RRCF lanes share their realization.
+    assert_eq!(
+        vector_path(&[pi.build(model).unwrap()], &[]),
+        Some(InstructionSet::Portable)
+    );
+    let realizations = [pi.build(model).unwrap(), measured.build(model).unwrap()];
+    assert_eq!(vector_path(&realizations, &[]), None);
     let two = [
         Some(Cutoff::new(Criterion::Ise, 1.0).unwrap()),
         Some(Cutoff::new(Criterion::Iae, 1.0).unwrap()),

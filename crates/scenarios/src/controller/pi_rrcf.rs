@@ -1,11 +1,16 @@
 //! PI-RRCF: a PI law through the RRCF operators A and B (Eqs. 20–21), with the two
 //! realizations of SPEC §3.
 
+use ipmc_plant::model::LaneIntervals;
 use ipmc_plant::{Parameters, Plant};
 
 use super::{
     Action, Controller, Drives, Observation, Registered, check_gain, check_time_constant,
     integration_allowed, wrong_count,
+};
+use crate::simulate::{
+    BlockObservation, Blocks, LaneState, VectorLaw, blocks, copy,
+    integration_allowed as lanes_allowed,
 };
 use crate::{ControllerConfig, Divergence, GainBound, RealizationKind, ScenarioError};
 
@@ -178,6 +183,178 @@ impl<X> Controller<X> for PiRrcf {
             self.integral += e * self.ts;
         }
         Ok(Action { u, surface: None })
+    }
+}
+
+/// PI-RRCF on blocks of lanes: [`PiRrcf::control`]'s steps lane by lane, in its order. K(v) of
+/// the `Model` realization comes from the model's table for all lanes of a block at once
+/// ([`Plant::shape_lanes`], the same bits as [`Plant::output_and_gain`]), times each lane's
+/// model coefficient. Lanes share the realization (each its own τ), the control period and
+/// the anti-windup switch.
+impl VectorLaw for PiRrcf {
+    type Lanes<const B: usize> = PiRrcfLanes<B>;
+
+    fn lanes<const B: usize>(controllers: &[Self]) -> Option<PiRrcfLanes<B>> {
+        let first = controllers.first()?;
+        let model = matches!(first.realization, Realization::Model);
+        if controllers.iter().any(|c| {
+            matches!(c.realization, Realization::Model) != model
+                || c.ts != first.ts
+                || c.anti_windup != first.anti_windup
+        }) {
+            return None;
+        }
+        let of = |f: fn(&Self) -> f64| blocks(controllers.iter().map(f));
+        let n_blocks = controllers.len().div_ceil(B).max(1);
+        Some(PiRrcfLanes {
+            kp: of(|c| c.gains.proportional_gain),
+            ki: of(|c| c.gains.integral_gain),
+            a: of(|c| c.model.a()),
+            k_coeff: of(|c| c.model.gain_coefficient()),
+            kappa: of(|c| c.model.kappa()),
+            tau: of(|c| match c.realization {
+                Realization::Model => 1.0,
+                Realization::Measured { tau } => tau,
+            }),
+            integral: of(|c| c.integral),
+            memory: of(|c| c.memory),
+            intervals: vec![LaneIntervals::new(); n_blocks],
+            table: first.model,
+            model,
+            ts: first.ts,
+            anti_windup: first.anti_windup,
+        })
+    }
+}
+
+/// The lanes of [`PiRrcf`]s.
+pub(crate) struct PiRrcfLanes<const B: usize> {
+    kp: Blocks<B>,
+    ki: Blocks<B>,
+    /// Each lane's model: a, K's coefficient and κ.
+    a: Blocks<B>,
+    k_coeff: Blocks<B>,
+    kappa: Blocks<B>,
+    /// τ of `Measured` (unused by `Model`).
+    tau: Blocks<B>,
+    integral: Blocks<B>,
+    /// `Model`: v_{k−1}; `Measured`: the filter state g_k.
+    memory: Blocks<B>,
+    /// Per block, the table intervals of the lanes' last v (`Model`).
+    intervals: Vec<LaneIntervals<B>>,
+    /// The table K(v) is read from (the same for every plant).
+    table: Plant,
+    /// Whether the lanes realize ŷ = N(v) (`Model`) or filter the measurement (`Measured`).
+    model: bool,
+    ts: f64,
+    anti_windup: bool,
+}
+
+impl<const B: usize> PiRrcfLanes<B> {
+    /// `Model`: u_k and the new memory of every lane of block `b`, and whether v_k was held
+    /// at 0.
+    #[inline(always)]
+    fn model(
+        &mut self,
+        b: usize,
+        obs: &BlockObservation<B>,
+        raw: &[f64; B],
+    ) -> ([f64; B], [bool; B]) {
+        let (a, k_coeff, memory) = (self.a[b], self.k_coeff[b], self.memory[b]);
+        let mut held = [false; B];
+        let mut v = [0.0; B];
+        for i in 0..B {
+            held[i] = raw[i] < 0.0;
+            v[i] = if held[i] { 0.0 } else { raw[i] };
+        }
+        let [_, ratio] = self.table.shape_lanes(&v, &mut self.intervals[b]);
+        let ts = self.ts;
+        let mut u = [0.0; B];
+        let mut next = [0.0; B];
+        for i in 0..B {
+            let step = ts * (k_coeff[i] * ratio[i]);
+            u[i] = (v[i] + (v[i] - memory[i]) / step) / a[i];
+            let (lower, upper) = (obs.lower[i], obs.upper[i]);
+            next[i] = if self.anti_windup && (u[i] > upper || u[i] < lower) {
+                // `u.clamp(lower, upper)` where u lies outside them.
+                let applied = if u[i] > upper { upper } else { lower };
+                (a[i] * applied * step + memory[i]) / (step + 1.0)
+            } else {
+                v[i]
+            };
+        }
+        self.memory[b] = next;
+        (u, held)
+    }
+
+    /// `Measured`: u_k of every lane of block `b`, advancing the filter.
+    #[inline(always)]
+    fn measured(&mut self, b: usize, obs: &BlockObservation<B>, raw: &[f64; B]) -> [f64; B] {
+        let (a, kappa, tau, memory) = (self.a[b], self.kappa[b], self.tau[b], self.memory[b]);
+        let ts = self.ts;
+        let mut u = [0.0; B];
+        let mut next = [0.0; B];
+        for i in 0..B {
+            let y = obs.output[i];
+            let y_dot = (y - memory[i]) / tau[i];
+            next[i] = memory[i] + ts * (y - memory[i]) / tau[i];
+            u[i] = (raw[i] + kappa[i] * y_dot) / a[i];
+        }
+        self.memory[b] = next;
+        u
+    }
+}
+
+impl<const B: usize> LaneState<B> for PiRrcfLanes<B> {
+    #[inline(always)]
+    fn control(&mut self, b: usize, obs: &BlockObservation<B>) -> [f64; B] {
+        let (kp, ki, integral) = (self.kp[b], self.ki[b], self.integral[b]);
+        let mut e = [0.0; B];
+        let mut raw = [0.0; B];
+        for i in 0..B {
+            e[i] = obs.reference - obs.output[i];
+            raw[i] = kp[i] * e[i] + ki[i] * integral[i];
+        }
+        let (u, held) = if self.model {
+            self.model(b, obs, &raw)
+        } else {
+            (self.measured(b, obs, &raw), [false; B])
+        };
+        let allowed = if self.anti_windup {
+            lanes_allowed(obs, &u, &e)
+        } else {
+            [true; B]
+        };
+        let ts = self.ts;
+        let mut next = [0.0; B];
+        for i in 0..B {
+            let advance = !(held[i] && e[i] < 0.0) && allowed[i];
+            next[i] = if advance {
+                integral[i] + e[i] * ts
+            } else {
+                integral[i]
+            };
+        }
+        self.integral[b] = next;
+        u
+    }
+
+    fn copy_lane(&mut self, from: usize, to: usize) {
+        for v in [
+            &mut self.kp,
+            &mut self.ki,
+            &mut self.a,
+            &mut self.k_coeff,
+            &mut self.kappa,
+            &mut self.tau,
+            &mut self.integral,
+            &mut self.memory,
+        ] {
+            copy(v, from, to);
+        }
+        if let Some(kept) = self.intervals.get_mut(to / B) {
+            kept.forget(to % B);
+        }
     }
 }
 

@@ -25,8 +25,9 @@
 //! block and period. But a block costs the same however few of its lanes live, which is why
 //! [`SimdPath::Auto`] sends only batches of [`InstructionSet::auto_min_lanes`] or more here.
 //!
-//! Which batches run here: the IPMC's [`TruePlant`] with an ISMC-RRCF (fixed boundary layer)
-//! or PID controller on every lane, all lanes sharing the controller's options. Anything else
+//! Which batches run here: the IPMC's [`TruePlant`] with an ISMC-RRCF (fixed boundary layer),
+//! PI-RRCF (either realization) or PID controller on every lane, all lanes sharing the
+//! controller's options. Anything else
 //! (another plant, a controller without a vector law, the adaptive boundary layer, a recorded
 //! trajectory) runs on the scalar lockstep, which gives the same bits.
 
@@ -40,7 +41,7 @@ use super::{
 };
 use ipmc_plant::model::LaneIntervals;
 
-use crate::{AnyController, IsmcRrcf, Pid, Signal, TruePlant};
+use crate::{AnyController, IsmcRrcf, PiRrcf, Pid, Signal, TruePlant};
 
 /// Which kernel runs a batch of simulations in lockstep. Every choice gives the same bits;
 /// it chooses the speed only.
@@ -173,8 +174,8 @@ impl InstructionSet {
 }
 
 /// The IPMC batch on the vector kernel, or `None` if it has no vector form (then the caller
-/// runs the scalar lockstep): every controller an ISMC-RRCF with a vector law, or every one a
-/// PID, and at most one cutoff criterion. The controllers are reset, not advanced: the runs
+/// runs the scalar lockstep): every controller an ISMC-RRCF with a vector law, every one a
+/// PI-RRCF of one realization, or every one a PID, and at most one cutoff criterion. The controllers are reset, not advanced: the runs
 /// are the result.
 pub(crate) fn lockstep<R: Signal, D: Signal>(
     closed_loop: &ClosedLoop<R, D, TruePlant>,
@@ -188,6 +189,7 @@ pub(crate) fn lockstep<R: Signal, D: Signal>(
     };
     match Batch::of(controllers)? {
         Batch::IsmcRrcf(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
+        Batch::PiRrcf(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
         Batch::Pid(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
     }
 }
@@ -219,6 +221,7 @@ pub(crate) fn lockstep_plants<R: Signal, D: Signal>(
     let plants = Plants { of: plants, groups };
     match Batch::of(controllers)? {
         Batch::IsmcRrcf(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
+        Batch::PiRrcf(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
         Batch::Pid(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
     }
 }
@@ -242,6 +245,7 @@ impl Plants<'_> {
 /// A batch of one controller type with a vector law.
 enum Batch {
     IsmcRrcf(Vec<IsmcRrcf>),
+    PiRrcf(Vec<PiRrcf>),
     Pid(Vec<Pid>),
 }
 
@@ -256,6 +260,14 @@ impl Batch {
                 })
                 .collect::<Option<_>>()
                 .map(Self::IsmcRrcf),
+            AnyController::PiRrcf(_) => controllers
+                .iter()
+                .map(|c| match c {
+                    AnyController::PiRrcf(c) => Some(*c),
+                    _ => None,
+                })
+                .collect::<Option<_>>()
+                .map(Self::PiRrcf),
             AnyController::Pid(_) => controllers
                 .iter()
                 .map(|c| match c {
@@ -272,6 +284,7 @@ impl Batch {
     fn has_lanes(&self) -> bool {
         match self {
             Self::IsmcRrcf(c) => IsmcRrcf::lanes::<4>(c).is_some(),
+            Self::PiRrcf(c) => PiRrcf::lanes::<4>(c).is_some(),
             Self::Pid(c) => Pid::lanes::<4>(c).is_some(),
         }
     }
