@@ -136,6 +136,22 @@ impl AdaptiveBoundaryLayer {
     /// [`IsmcError::InvalidTimeStep`] if `dt` is not positive and finite; Δ is then unchanged.
     #[inline]
     pub fn advance(&mut self, drive: f64, dt: f64) -> Result<f64, IsmcError> {
+        let [target, decay] = self.step_constants(drive, dt)?;
+        let next = target + (self.width - target) * decay;
+        // `next` is finite (drive, λ, dt and Δ_k are), so the clamp cannot give NaN.
+        self.width = next.clamp(self.min, self.max);
+        Ok(self.width)
+    }
+
+    /// The constants of [`AdaptiveBoundaryLayer::advance`] for a drive held over a period
+    /// `dt`: the target Δ* = drive/λ and the decay e^{−λ·dt}. `advance` sets
+    /// Δ_{k+1} = clamp(Δ* + (Δ_k − Δ*)·decay, Δ_min, Δ_max) from them, so a caller that steps
+    /// many layers with the same drive and period (a simulator's lanes) computes them once and
+    /// gets the same bits.
+    ///
+    /// # Errors
+    /// As [`AdaptiveBoundaryLayer::advance`].
+    pub fn step_constants(&self, drive: f64, dt: f64) -> Result<[f64; 2], IsmcError> {
         if !(drive.is_finite() && drive >= 0.0) {
             return Err(IsmcError::InvalidGain {
                 name: "boundary_drive",
@@ -145,11 +161,7 @@ impl AdaptiveBoundaryLayer {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(IsmcError::InvalidTimeStep(dt));
         }
-        let target = drive / self.bandwidth;
-        let next = target + (self.width - target) * math::exp(-self.bandwidth * dt);
-        // `next` is finite (drive, λ, dt and Δ_k are), so the clamp cannot give NaN.
-        self.width = next.clamp(self.min, self.max);
-        Ok(self.width)
+        Ok([drive / self.bandwidth, math::exp(-self.bandwidth * dt)])
     }
 }
 
@@ -194,6 +206,25 @@ mod tests {
              positive finite boundary_bandwidth lambda [1/s] (e.g. 0.01 <= 0.05 <= 1 and \
              lambda = 1813.6, which holds the paper's xi/Delta)"
         );
+    }
+
+    #[test]
+    fn step_constants_are_the_target_and_the_exact_decay() {
+        let layer = AdaptiveBoundaryLayer::new(0.05, 0.01, 1.0, 1813.6).unwrap();
+        let [target, decay] = layer.step_constants(90.68, 1e-3).unwrap();
+        assert_eq!(target, 90.68 / 1813.6);
+        assert_relative_eq!(decay, (-1.8136f64).exp(), max_relative = 1e-15);
+        assert!(matches!(
+            layer.step_constants(-1.0, 1e-3),
+            Err(IsmcError::InvalidGain {
+                name: "boundary_drive",
+                ..
+            })
+        ));
+        assert!(matches!(
+            layer.step_constants(90.68, 0.0),
+            Err(IsmcError::InvalidTimeStep(_))
+        ));
     }
 
     #[test]

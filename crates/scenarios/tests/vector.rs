@@ -1,6 +1,7 @@
 //! The vector kernel: its builds for this CPU's instruction sets (AVX-512 and AVX2 where the
 //! CPU has them), its portable build and the scalar lockstep give the same runs bit for bit,
-//! for ISMC-RRCF, PI-RRCF (both realizations) and PID batches of any size, with and without the actuator and sensor
+//! for ISMC-RRCF (fixed and adaptive boundary layer), PI-RRCF (both realizations) and PID
+//! batches of any size, with and without the actuator and sensor
 //! stages, early abandon and divergence; and a tuning gives the same gains on every path.
 
 use rand::{RngExt, SeedableRng};
@@ -188,6 +189,22 @@ fn pid_batches_with_diverging_lanes_are_bit_identical_on_every_path() {
 }
 
 #[test]
+fn adaptive_boundary_layer_batches_are_bit_identical_on_every_path() {
+    for (name, scenario) in settings() {
+        for (n, seed) in [(1, 11), (7, 12), (17, 13)] {
+            let mut gains = draws(ControllerKind::IsmcRrcfAdaptive, n, seed);
+            // The paper's gains with Δ's steady state ξ/λ = 0.05, its fixed Δ.
+            gains[0] = vec![42.02, 90.68, 0.89, 0.34, 0.0013, 1813.6];
+            let mut config =
+                ControllerConfig::new(ControllerKind::IsmcRrcfAdaptive, gains[0].clone());
+            // Δ(0) away from the steady states, so that every lane's Δ moves.
+            config.boundary_layer = Some(0.2);
+            assert_paths_agree(&with_controller(&scenario, config), &gains, &[], name);
+        }
+    }
+}
+
+#[test]
 fn pi_rrcf_batches_of_both_realizations_are_bit_identical_on_every_path() {
     for (name, scenario) in settings() {
         for (realization, tau) in [
@@ -240,7 +257,13 @@ fn batches_without_a_vector_form_or_too_small_for_auto_run_on_the_scalar_lockste
     };
     let mixed = [ismc.build(model).unwrap(), pid.build(model).unwrap()];
     assert_eq!(vector_path(&mixed, &[]), None);
-    assert_eq!(vector_path(&[adaptive.build(model).unwrap()], &[]), None);
+    // A batch shares its kind of boundary layer.
+    assert_eq!(
+        vector_path(&[adaptive.build(model).unwrap()], &[]),
+        Some(InstructionSet::Portable)
+    );
+    let layers = [ismc.build(model).unwrap(), adaptive.build(model).unwrap()];
+    assert_eq!(vector_path(&layers, &[]), None);
     // PI-RRCF lanes share their realization.
     assert_eq!(
         vector_path(&[pi.build(model).unwrap()], &[]),

@@ -141,25 +141,33 @@ impl Controller for IsmcRrcf {
 
 /// ISMC-RRCF on blocks of lanes: [`IsmcRrcf::control`]'s steps lane by lane, in its order
 /// (the surface δ·I + c·e₁, the numerator of Eq. 23 summed left to right as
-/// [`FirstOrderIsmc::numerator`], times the cached −1/(c·L_g h)). Lanes need a fixed boundary
-/// layer, a finite −1/(c·L_g h), and options, switching function and power shared by all.
+/// [`FirstOrderIsmc::numerator`], times the cached −1/(c·L_g h)). Lanes need a finite
+/// −1/(c·L_g h) and options and power shared by all; a fixed boundary layer's switching
+/// function shared by all, or an adaptive boundary layer on every lane (each its own Δ_k,
+/// stepped with the constants of [`AdaptiveBoundaryLayer::step_constants`]).
 impl VectorLaw for IsmcRrcf {
     type Lanes<const B: usize> = IsmcRrcfLanes<B>;
 
     fn lanes<const B: usize>(controllers: &[Self]) -> Option<IsmcRrcfLanes<B>> {
         let first = controllers.first()?;
+        let adaptive = first.adaptive.is_some();
         let shared = |c: &Self| {
-            c.adaptive.is_none()
+            c.adaptive.is_some() == adaptive
                 && c.scale.is_finite()
                 && c.ts == first.ts
                 && c.anti_windup == first.anti_windup
-                && c.law.switching() == first.law.switching()
+                && (adaptive || c.law.switching() == first.law.switching())
                 && c.law.power() == first.law.power()
         };
         if !controllers.iter().all(shared) {
             return None;
         }
         let of = |f: fn(&Self) -> f64| blocks(controllers.iter().map(f));
+        let adaptive = if adaptive {
+            Some(AdaptiveLanes::of(controllers)?)
+        } else {
+            None
+        };
         Some(IsmcRrcfLanes {
             k: of(|c| c.law.gains().reaching_gain),
             xi: of(|c| c.law.gains().switching_gain),
@@ -170,6 +178,7 @@ impl VectorLaw for IsmcRrcf {
             lie_g_h: of(|c| c.lie_g_h),
             scale: of(|c| c.scale),
             integral: of(|c| c.integral),
+            adaptive,
             switching: first.law.switching(),
             power: first.law.power(),
             ts: first.ts,
@@ -189,6 +198,8 @@ pub(crate) struct IsmcRrcfLanes<const B: usize> {
     lie_g_h: Blocks<B>,
     scale: Blocks<B>,
     integral: Blocks<B>,
+    /// The lanes' adaptive boundary layers (then `switching` is unused).
+    adaptive: Option<AdaptiveLanes<B>>,
     switching: Switching,
     power: OddPower,
     ts: f64,
@@ -208,7 +219,10 @@ impl<const B: usize> LaneState<B> for IsmcRrcfLanes<B> {
             e1[i] = obs.output[i] - obs.reference;
             s[i] = delta[i] * integral[i] + c[i] * e1[i];
         }
-        let sw = self.switching.apply_lanes(s);
+        let sw = match &self.adaptive {
+            None => self.switching.apply_lanes(s),
+            Some(layers) => layers.saturation(b, &s),
+        };
         let power = self.power.apply_lanes(s);
         let (neg_inv_kappa, scale) = (self.neg_inv_kappa[b], self.scale[b]);
         let mut u = [0.0; B];
@@ -236,10 +250,16 @@ impl<const B: usize> LaneState<B> for IsmcRrcfLanes<B> {
             next[i] = if allowed[i] { advanced } else { integral[i] };
         }
         self.integral[b] = next;
+        if let Some(layers) = &mut self.adaptive {
+            layers.advance(b, &allowed);
+        }
         u
     }
 
     fn copy_lane(&mut self, from: usize, to: usize) {
+        if let Some(layers) = &mut self.adaptive {
+            layers.copy_lane(from, to);
+        }
         for v in [
             &mut self.k,
             &mut self.xi,
@@ -250,6 +270,87 @@ impl<const B: usize> LaneState<B> for IsmcRrcfLanes<B> {
             &mut self.lie_g_h,
             &mut self.scale,
             &mut self.integral,
+        ] {
+            copy(v, from, to);
+        }
+    }
+}
+
+/// The adaptive boundary layers of [`IsmcRrcfLanes`]: each lane's Δ_k, its bounds, and the
+/// target ξ/λ and decay e^{−λ·Ts} of its steps (fixed for a run: the drive is ξ and the period
+/// Ts).
+pub(crate) struct AdaptiveLanes<const B: usize> {
+    width: Blocks<B>,
+    min: Blocks<B>,
+    max: Blocks<B>,
+    target: Blocks<B>,
+    decay: Blocks<B>,
+}
+
+impl<const B: usize> AdaptiveLanes<B> {
+    /// The layers of `controllers`, all adaptive; `None` if one of them could not step (its
+    /// drive or period invalid: the scalar law would end its run with an error).
+    fn of(controllers: &[IsmcRrcf]) -> Option<Self> {
+        let layers: Vec<(AdaptiveBoundaryLayer, [f64; 2])> = controllers
+            .iter()
+            .map(|c| {
+                let layer = c.adaptive?;
+                let constants = layer
+                    .step_constants(c.law.gains().switching_gain, c.ts)
+                    .ok()?;
+                Some((layer, constants))
+            })
+            .collect::<Option<_>>()?;
+        let of = |f: fn(&(AdaptiveBoundaryLayer, [f64; 2])) -> f64| blocks(layers.iter().map(f));
+        Some(Self {
+            width: of(|(layer, _)| layer.width()),
+            min: of(|(layer, _)| layer.min()),
+            max: of(|(layer, _)| layer.max()),
+            target: of(|(_, [target, _])| *target),
+            decay: of(|(_, [_, decay])| *decay),
+        })
+    }
+
+    /// sat(s/Δ_k) on every lane of block `b`, as [`Switching::apply`].
+    #[inline(always)]
+    fn saturation(&self, b: usize, s: &[f64; B]) -> [f64; B] {
+        let width = self.width[b];
+        let mut sw = [0.0; B];
+        for i in 0..B {
+            sw[i] = (s[i] / width[i]).clamp(-1.0, 1.0);
+        }
+        sw
+    }
+
+    /// Steps Δ of the lanes of block `b` that integrate, as
+    /// [`AdaptiveBoundaryLayer::advance`].
+    #[inline(always)]
+    fn advance(&mut self, b: usize, allowed: &[bool; B]) {
+        let (width, min, max) = (self.width[b], self.min[b], self.max[b]);
+        let (target, decay) = (self.target[b], self.decay[b]);
+        let mut next = [0.0; B];
+        for i in 0..B {
+            let stepped = target[i] + (width[i] - target[i]) * decay[i];
+            // `stepped.clamp(min, max)`, min ≤ max by the layer's validation.
+            let confined = if stepped < min[i] {
+                min[i]
+            } else if stepped > max[i] {
+                max[i]
+            } else {
+                stepped
+            };
+            next[i] = if allowed[i] { confined } else { width[i] };
+        }
+        self.width[b] = next;
+    }
+
+    fn copy_lane(&mut self, from: usize, to: usize) {
+        for v in [
+            &mut self.width,
+            &mut self.min,
+            &mut self.max,
+            &mut self.target,
+            &mut self.decay,
         ] {
             copy(v, from, to);
         }

@@ -25,11 +25,10 @@
 //! block and period. But a block costs the same however few of its lanes live, which is why
 //! [`SimdPath::Auto`] sends only batches of [`InstructionSet::auto_min_lanes`] or more here.
 //!
-//! Which batches run here: the IPMC's [`TruePlant`] with an ISMC-RRCF (fixed boundary layer),
-//! PI-RRCF (either realization) or PID controller on every lane, all lanes sharing the
-//! controller's options. Anything else
-//! (another plant, a controller without a vector law, the adaptive boundary layer, a recorded
-//! trajectory) runs on the scalar lockstep, which gives the same bits.
+//! Which batches run here: the IPMC's [`TruePlant`] with an ISMC-RRCF (fixed or adaptive
+//! boundary layer), PI-RRCF (either realization) or PID controller on every lane, all lanes
+//! sharing the controller's options. Anything else (another plant, mixed kinds or options, a
+//! recorded trajectory) runs on the scalar lockstep, which gives the same bits.
 
 #![allow(
     clippy::needless_range_loop,
@@ -174,8 +173,9 @@ impl InstructionSet {
 }
 
 /// The IPMC batch on the vector kernel, or `None` if it has no vector form (then the caller
-/// runs the scalar lockstep): every controller an ISMC-RRCF with a vector law, every one a
-/// PI-RRCF of one realization, or every one a PID, and at most one cutoff criterion. The controllers are reset, not advanced: the runs
+/// runs the scalar lockstep): every controller an ISMC-RRCF (fixed boundary layers or adaptive
+/// ones), every one a PI-RRCF of one realization, or every one a PID, and at most one cutoff
+/// criterion. The controllers are reset, not advanced: the runs
 /// are the result.
 pub(crate) fn lockstep<R: Signal, D: Signal>(
     closed_loop: &ClosedLoop<R, D, TruePlant>,
@@ -252,10 +252,11 @@ enum Batch {
 impl Batch {
     fn of(controllers: &[AnyController]) -> Option<Self> {
         match controllers.first()? {
-            AnyController::IsmcRrcf(_) => controllers
+            AnyController::IsmcRrcf(_) | AnyController::IsmcRrcfAdaptive(_) => controllers
                 .iter()
                 .map(|c| match c {
                     AnyController::IsmcRrcf(c) => Some(*c),
+                    AnyController::IsmcRrcfAdaptive(c) => Some(*c.controller()),
                     _ => None,
                 })
                 .collect::<Option<_>>()
@@ -276,16 +277,22 @@ impl Batch {
                 })
                 .collect::<Option<_>>()
                 .map(Self::Pid),
-            _ => None,
         }
     }
 
-    /// Whether the batch's lanes build (shared options, fixed boundary layer, …).
-    fn has_lanes(&self) -> bool {
+    /// Whether the batch's lanes build (shared options, one kind of boundary layer, …) once
+    /// the controllers are reset for the control period `ts`, as [`dispatch`] resets them.
+    fn has_lanes(self, ts: f64) -> bool {
+        fn build<L: VectorLaw>(mut controllers: Vec<L>, ts: f64) -> bool {
+            for controller in &mut controllers {
+                controller.reset(ts);
+            }
+            L::lanes::<4>(&controllers).is_some()
+        }
         match self {
-            Self::IsmcRrcf(c) => IsmcRrcf::lanes::<4>(c).is_some(),
-            Self::PiRrcf(c) => PiRrcf::lanes::<4>(c).is_some(),
-            Self::Pid(c) => Pid::lanes::<4>(c).is_some(),
+            Self::IsmcRrcf(c) => build(c, ts),
+            Self::PiRrcf(c) => build(c, ts),
+            Self::Pid(c) => build(c, ts),
         }
     }
 }
@@ -303,7 +310,9 @@ impl<R: Signal, D: Signal> ClosedLoop<R, D, TruePlant> {
     ) -> Option<InstructionSet> {
         let isa = InstructionSet::of(self.simd, controllers.len())?;
         shared_criterion(cutoffs)?;
-        Batch::of(controllers)?.has_lanes().then_some(isa)
+        Batch::of(controllers)?
+            .has_lanes(self.config.ts)
+            .then_some(isa)
     }
 }
 
