@@ -67,6 +67,9 @@ const SCALING_ROUNDS: usize = 5;
 /// Rounds of the ns-per-period measurement (about 10 ms each); the fastest is reported.
 const NS_ROUNDS: usize = 25;
 
+/// Generations of the every-controller tuning table (the budget `docs/CONTROLLERS.md` uses).
+const CONTROLLER_GENERATIONS: usize = 60;
+
 /// Rounds of the ns-per-period table by lanes and kernel, interleaved; the fastest is kept.
 const KERNEL_ROUNDS: usize = 9;
 
@@ -136,7 +139,7 @@ struct Balance {
 /// returns the result and the two-thread balance bound.
 fn counted_tune(scenario: &Scenario, settings: &TuneSettings) -> Result<(Timed, Balance), Error> {
     let kind = ControllerKind::IsmcRrcf;
-    let (sc, evaluator) = kernels::tuning_evaluator(scenario)?;
+    let (sc, evaluator) = kernels::tuning_evaluator(scenario, ControllerKind::IsmcRrcf)?;
     let fitness = Counted {
         inner: TuningFitness::new(evaluator, settings.criterion),
         batches: Mutex::new(Vec::new()),
@@ -433,11 +436,45 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         let mut walls = [f64::INFINITY; 2];
         for _ in 0..2 {
             for (wall, path) in walls.iter_mut().zip([SimdPath::Scalar, vector]) {
-                let r = kernels::tune_on(&scenario, &settings, path, threads)?;
+                let r = kernels::tune_on(
+                    &scenario,
+                    ControllerKind::IsmcRrcf,
+                    &settings,
+                    path,
+                    threads,
+                )?;
                 *wall = wall.min(r.wall_seconds);
             }
         }
         batch_rows.push((batch_size, walls));
+    }
+
+    progress(&format!(
+        "every controller's tuning, 20 x {CONTROLLER_GENERATIONS}, scalar lockstep and auto, {threads} threads ..."
+    ));
+    let controller_settings = TuneSettings {
+        generations: CONTROLLER_GENERATIONS,
+        ..paper
+    };
+    let mut controller_rows = Vec::new();
+    for kind in kernels::CONTROLLERS {
+        let mut walls = [f64::INFINITY; 2];
+        let mut results = Vec::new();
+        for _ in 0..2 {
+            for (wall, path) in walls.iter_mut().zip([SimdPath::Scalar, SimdPath::Auto]) {
+                let r = kernels::tune_on(&scenario, kind, &controller_settings, path, threads)?;
+                *wall = wall.min(r.wall_seconds);
+                results.push(r);
+            }
+        }
+        let identical = results.iter().all(|r| {
+            r.gains == results[0].gains && r.fitness.to_bits() == results[0].fitness.to_bits()
+        });
+        controller_rows.push(ControllerRow {
+            kind,
+            walls,
+            identical,
+        });
     }
 
     progress(&format!(
@@ -586,6 +623,15 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             .collect::<Vec<_>>()
             .join(", ")
     ));
+    for row in &controller_rows {
+        lines.push(format!(
+            "tuning {} 20 × {CONTROLLER_GENERATIONS} on {threads} threads: scalar lockstep {:.2} s, auto {:.2} s, gains {}",
+            row.kind.name(),
+            row.walls[0],
+            row.walls[1],
+            if row.identical { "bit-identical" } else { "DIFFERENT" }
+        ));
+    }
     for (label, run) in [
         ("worst first, side by side, 1 thread", &robust_one),
         ("worst first, side by side, 2 threads", &robust_two),
@@ -644,6 +690,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             horizon_rows: &horizon_rows,
             lane_floor: &lane_floor,
             batch_rows: &batch_rows,
+            controller_rows: &controller_rows,
             kernel_list: &kernel_list,
             kernel_ns: &kernel_ns,
             robust: [&robust_one, &robust_two, &robust_serial, &robust_given],
@@ -654,6 +701,15 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         Some(path)
     };
     Ok(BenchReport { lines, docs })
+}
+
+/// One controller's tuning on both kernels.
+struct ControllerRow {
+    kind: ControllerKind,
+    /// Best wall seconds on the scalar lockstep and on `SimdPath::Auto`.
+    walls: [f64; 2],
+    /// Whether every run found the same gains and fitness, bit for bit.
+    identical: bool,
 }
 
 /// Everything `docs/PERFORMANCE.md` shows.
@@ -676,6 +732,7 @@ struct Document<'a> {
     /// (batch size, best wall seconds of the short tuning on the scalar lockstep and on the
     /// vector kernel).
     batch_rows: &'a [(usize, [f64; 2])],
+    controller_rows: &'a [ControllerRow],
     kernel_list: &'a [(&'static str, SimdPath)],
     /// ns/period by `kernels::LANES` (rows) and `kernel_list` (columns).
     kernel_ns: &'a [Vec<f64>],
@@ -918,6 +975,29 @@ fn document(d: &Document<'_>) -> String {
     );
     for (batch, [scalar, vector]) in d.batch_rows {
         let _ = writeln!(s, "| {batch} | {scalar:.2} | {vector:.2} |");
+    }
+    let _ = writeln!(
+        s,
+        "\nEvery IPMC controller has a lane form of its law on the vector kernel. Each one's \
+         tuning on the paper's scenario, 20 particles × {CONTROLLER_GENERATIONS} generations \
+         (the budget `docs/CONTROLLERS.md` explores the PI-RRCF and PID boxes with), the default batch, \
+         {threads} threads, best of two interleaved runs on the scalar lockstep \
+         (`SimdPath::Scalar`) and on the default `SimdPath::Auto`:\n\n\
+         | Controller | Scalar lockstep [s] | Auto [s] | Speed-up | Tuned gains |\n|---|---|---|---|---|"
+    );
+    for row in d.controller_rows {
+        let [scalar, auto] = row.walls;
+        let _ = writeln!(
+            s,
+            "| {} | {scalar:.2} | {auto:.2} | {:.2}× | {} |",
+            row.kind.name(),
+            scalar / auto,
+            if row.identical {
+                "bit-identical"
+            } else {
+                "**different**"
+            }
+        );
     }
     let _ = writeln!(
         s,

@@ -1,6 +1,7 @@
 //! The closed-loop kernels side by side: ns per control period of ISMC-RRCF by lanes in one
 //! lockstep and by kernel (the scalar lockstep, the vector kernel's portable, AVX2 and
-//! AVX-512 builds), and the paper's tuning (a tenth of it) by batch size and kernel.
+//! AVX-512 builds), the paper's tuning (a tenth of it) by batch size and kernel, and every
+//! IPMC controller's tuning on the scalar lockstep and on `SimdPath::Auto`.
 
 use std::time::Instant;
 
@@ -65,15 +66,23 @@ pub(crate) fn ns_per_period(
     Ok(start.elapsed().as_secs_f64() * 1e9 / periods)
 }
 
-/// The ISMC-RRCF tuning of `scenario` with `settings` on `path`, in a pool of `threads`.
+/// The IPMC's controllers, each tuned on both kernels by the bench.
+pub(crate) const CONTROLLERS: [ControllerKind; 4] = [
+    ControllerKind::IsmcRrcf,
+    ControllerKind::IsmcRrcfAdaptive,
+    ControllerKind::PiRrcf,
+    ControllerKind::Pid,
+];
+
+/// The tuning of `kind` on `scenario` with `settings` on `path`, in a pool of `threads`.
 pub(crate) fn tune_on(
     scenario: &Scenario,
+    kind: ControllerKind,
     settings: &TuneSettings,
     path: SimdPath,
     threads: usize,
 ) -> Result<TuneResult, Error> {
-    let kind = ControllerKind::IsmcRrcf;
-    let (sc, evaluator) = tuning_evaluator(scenario)?;
+    let (sc, evaluator) = tuning_evaluator(scenario, kind)?;
     let fitness = TuningFitness::new(evaluator.with_simd(path), settings.criterion);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -85,13 +94,15 @@ pub(crate) fn tune_on(
             fitness.simulated_periods()
         })
     })
-    .map_err(|e| Error::run("tune ismc-rrcf", e))
+    .map_err(|e| Error::run(format!("tune {}", kind.name()), e))
 }
 
-/// `scenario` with ISMC-RRCF at its box's upper corner (any gains inside the box validate its
+/// `scenario` with `kind` at its box's upper corner (any gains inside the box validate its
 /// options; the swarm supplies its own) and its evaluator, as `scenarios::tune` builds them.
-pub(crate) fn tuning_evaluator(scenario: &Scenario) -> Result<(Scenario, Evaluator), Error> {
-    let kind = ControllerKind::IsmcRrcf;
+pub(crate) fn tuning_evaluator(
+    scenario: &Scenario,
+    kind: ControllerKind,
+) -> Result<(Scenario, Evaluator), Error> {
     let mut sc = scenario.clone();
     sc.controller =
         ControllerConfig::new(kind, kind.search_bounds().iter().map(|b| b.upper).collect());
