@@ -251,33 +251,30 @@ enum Batch {
 
 impl Batch {
     fn of(controllers: &[AnyController]) -> Option<Self> {
-        match controllers.first()? {
-            AnyController::IsmcRrcf(_) | AnyController::IsmcRrcfAdaptive(_) => controllers
-                .iter()
-                .map(|c| match c {
+        /// Every controller as `T`, or `None` if one is of another kind.
+        fn all<T>(
+            controllers: &[AnyController],
+            one: impl Fn(&AnyController) -> Option<T>,
+        ) -> Option<Vec<T>> {
+            controllers.iter().map(one).collect()
+        }
+        Some(match controllers.first()? {
+            AnyController::IsmcRrcf(_) | AnyController::IsmcRrcfAdaptive(_) => {
+                Self::IsmcRrcf(all(controllers, |c| match c {
                     AnyController::IsmcRrcf(c) => Some(*c),
                     AnyController::IsmcRrcfAdaptive(c) => Some(*c.controller()),
                     _ => None,
-                })
-                .collect::<Option<_>>()
-                .map(Self::IsmcRrcf),
-            AnyController::PiRrcf(_) => controllers
-                .iter()
-                .map(|c| match c {
-                    AnyController::PiRrcf(c) => Some(*c),
-                    _ => None,
-                })
-                .collect::<Option<_>>()
-                .map(Self::PiRrcf),
-            AnyController::Pid(_) => controllers
-                .iter()
-                .map(|c| match c {
-                    AnyController::Pid(c) => Some(*c),
-                    _ => None,
-                })
-                .collect::<Option<_>>()
-                .map(Self::Pid),
-        }
+                })?)
+            }
+            AnyController::PiRrcf(_) => Self::PiRrcf(all(controllers, |c| match c {
+                AnyController::PiRrcf(c) => Some(*c),
+                _ => None,
+            })?),
+            AnyController::Pid(_) => Self::Pid(all(controllers, |c| match c {
+                AnyController::Pid(c) => Some(*c),
+                _ => None,
+            })?),
+        })
     }
 
     /// Whether the batch's lanes build (shared options, one kind of boundary layer, …) once
