@@ -196,9 +196,9 @@ impl VectorLaw for PiRrcf {
 
     fn lanes<const B: usize>(controllers: &[Self]) -> Option<PiRrcfLanes<B>> {
         let first = controllers.first()?;
-        let model = matches!(first.realization, Realization::Model);
+        let model_realization = matches!(first.realization, Realization::Model);
         if controllers.iter().any(|c| {
-            matches!(c.realization, Realization::Model) != model
+            matches!(c.realization, Realization::Model) != model_realization
                 || c.ts != first.ts
                 || c.anti_windup != first.anti_windup
         }) {
@@ -220,7 +220,7 @@ impl VectorLaw for PiRrcf {
             memory: of(|c| c.memory),
             intervals: vec![LaneIntervals::new(); n_blocks],
             table: first.model,
-            model,
+            model_realization,
             ts: first.ts,
             anti_windup: first.anti_windup,
         })
@@ -245,7 +245,7 @@ pub(crate) struct PiRrcfLanes<const B: usize> {
     /// The table K(v) is read from (the same for every plant).
     table: Plant,
     /// Whether the lanes realize ŷ = N(v) (`Model`) or filter the measurement (`Measured`).
-    model: bool,
+    model_realization: bool,
     ts: f64,
     anti_windup: bool,
 }
@@ -315,7 +315,7 @@ impl<const B: usize> LaneState<B> for PiRrcfLanes<B> {
             e[i] = obs.reference - obs.output[i];
             raw[i] = kp[i] * e[i] + ki[i] * integral[i];
         }
-        let (u, held) = if self.model {
+        let (u, held) = if self.model_realization {
             self.model(b, obs, &raw)
         } else {
             (self.measured(b, obs, &raw), [false; B])

@@ -187,11 +187,7 @@ pub(crate) fn lockstep<R: Signal, D: Signal>(
         of: std::slice::from_ref(&closed_loop.plant),
         groups: &[],
     };
-    match Batch::of(controllers)? {
-        Batch::IsmcRrcf(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
-        Batch::PiRrcf(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
-        Batch::Pid(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
-    }
+    Batch::of(controllers)?.run(isa, closed_loop, plants, cutoffs)
 }
 
 /// A batch whose lanes run on different plants: lane j runs `controllers[j]` on `plants[j]`,
@@ -219,11 +215,7 @@ pub(crate) fn lockstep_plants<R: Signal, D: Signal>(
         n.max(InstructionSet::preferred().auto_min_lanes()),
     )?;
     let plants = Plants { of: plants, groups };
-    match Batch::of(controllers)? {
-        Batch::IsmcRrcf(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
-        Batch::PiRrcf(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
-        Batch::Pid(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
-    }
+    Batch::of(controllers)?.run(isa, closed_loop, plants, cutoffs)
 }
 
 /// The plant of each lane (one for all if there is one) and each lane's group (none if empty).
@@ -275,6 +267,21 @@ impl Batch {
                 _ => None,
             })?),
         })
+    }
+
+    /// Runs the batch on the kernel for `isa` ([`dispatch`] on its controllers' type).
+    fn run<R: Signal, D: Signal>(
+        self,
+        isa: InstructionSet,
+        closed_loop: &ClosedLoop<R, D, TruePlant>,
+        plants: Plants<'_>,
+        cutoffs: &[Option<Cutoff>],
+    ) -> Option<Vec<Run>> {
+        match self {
+            Self::IsmcRrcf(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
+            Self::PiRrcf(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
+            Self::Pid(mut c) => dispatch(isa, closed_loop, plants, &mut c, cutoffs),
+        }
     }
 
     /// Whether the batch's lanes build (shared options, one kind of boundary layer, …) once
