@@ -114,6 +114,13 @@ pub enum Parallelism {
     /// [`Parallelism::Parallel`]. With no measurement yet (generation 0, or the first
     /// generation after a checkpoint is deserialized), the first batch runs alone on the calling
     /// thread and its duration times the number of batches estimates the generation's cost.
+    ///
+    /// A generation measured below an eighth of the threshold is so cheap that reading the
+    /// clock costs a few per cent of it; the generations after it are timed only every eighth
+    /// generation (0, 8, 16, …) until one measures above that, so a fitness that turns costly
+    /// goes to the pool at most 8 generations late. On the calling thread, the update of
+    /// Eqs. (11)–(12) runs for the whole swarm at once, and the fitness still gets the
+    /// configured batches.
     #[default]
     Auto,
     /// Every batch on the calling thread, one after another; rayon is never called.

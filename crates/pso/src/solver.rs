@@ -198,10 +198,28 @@ fn split_mut<T>(values: &mut [T], mid: usize) -> (&mut [T], &mut [T]) {
     values.split_at_mut(mid.min(values.len()))
 }
 
+/// Eqs. (11)–(12) on a run of consecutive particles: their positions, velocities, personal
+/// bests and streams.
+trait UpdateWork: Fn(&mut [f64], &mut [f64], &[f64], &mut [Stream]) {}
+
+impl<T: Fn(&mut [f64], &mut [f64], &[f64], &mut [Stream])> UpdateWork for T {}
+
+/// A generation's work on the particles: the update, which is particle by particle and so
+/// runs on as many of them per call as the path allows (all of them on the calling thread),
+/// and the evaluation, which always gets the configured batches.
+struct Work<U, V> {
+    update: U,
+    evaluate: V,
+}
+
 /// `values` split after `mid` elements (all of them if there are fewer).
 fn split<T>(values: &[T], mid: usize) -> (&[T], &[T]) {
     values.split_at(mid.min(values.len()))
 }
+
+/// How often [`Parallelism::Auto`] times a generation that costs less than an eighth of
+/// [`Parallelism::AUTO_THRESHOLD`]: every this many generations.
+const AUTO_RETIME: usize = 8;
 
 /// Whether a generation costing `cost` on one thread is worth handing to the pool: never in a
 /// one-thread pool. Below the threshold rayon is not even asked for its size.
@@ -300,27 +318,50 @@ impl<'a, E: Send> Lanes<'a, E> {
         )
     }
 
-    /// Every batch on the calling thread, in order.
-    fn serial(self, work: &impl Fn(Lane<'_, E>)) {
-        for_each_batch!(self, work, chunks_mut, chunks);
+    /// Every batch on the calling thread, in order: the update of all of them in one call,
+    /// then the evaluation batch by batch.
+    fn serial<U: UpdateWork, V: Fn(Lane<'_, E>)>(self, work: &Work<U, V>) {
+        (work.update)(
+            &mut *self.positions,
+            &mut *self.velocities,
+            self.best_positions,
+            &mut *self.rngs,
+        );
+        for_each_batch!(self, &work.evaluate, chunks_mut, chunks);
     }
 
-    /// The batches handed to the current rayon pool.
-    fn parallel(self, work: &(impl Fn(Lane<'_, E>) + Sync)) {
-        for_each_batch!(self, work, par_chunks_mut, par_chunks);
+    /// The batches handed to the current rayon pool, each updated and evaluated in its task.
+    fn parallel<U: UpdateWork + Sync, V: Fn(Lane<'_, E>) + Sync>(self, work: &Work<U, V>) {
+        let batch = |lane: Lane<'_, E>| {
+            (work.update)(
+                &mut *lane.positions,
+                &mut *lane.velocities,
+                lane.best_positions,
+                &mut *lane.rngs,
+            );
+            (work.evaluate)(lane);
+        };
+        for_each_batch!(self, batch, par_chunks_mut, par_chunks);
     }
 
     /// [`Parallelism::Auto`]: serial while the last generation's cost `last` is below the
     /// threshold, parallel above it; without a measurement, the first batch runs alone and
     /// its duration times the number of batches stands for the cost. Returns whether any batch
     /// went to the pool, and the cost of this generation on one thread (the sum of its
-    /// batches' durations).
-    fn auto(
+    /// batches' durations). A generation costing less than an eighth of the threshold is
+    /// timed only when `retime` (every [`AUTO_RETIME`]-th generation): the clock's two reads
+    /// would otherwise cost a few per cent of it; in between, its cost is taken as `last`.
+    fn auto<U: UpdateWork + Sync, V: Fn(Lane<'_, E>) + Sync>(
         self,
         last: Option<Duration>,
-        work: &(impl Fn(Lane<'_, E>) + Sync),
+        retime: bool,
+        work: &Work<U, V>,
     ) -> (bool, Duration) {
         let (first, rest, estimate) = match last {
+            Some(cost) if !retime && cost < Parallelism::AUTO_THRESHOLD / 8 => {
+                self.serial(work);
+                return (false, cost);
+            }
             Some(cost) => (Duration::ZERO, self, cost),
             None => {
                 let batches = u32::try_from(self.batches()).unwrap_or(u32::MAX);
@@ -337,12 +378,24 @@ impl<'a, E: Send> Lanes<'a, E> {
             return (false, first.saturating_add(start.elapsed()));
         }
         let nanos = AtomicU64::new(0);
-        rest.parallel(&|lane: Lane<'_, E>| {
-            let start = Instant::now();
-            work(lane);
-            let elapsed = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
-            nanos.fetch_add(elapsed, Ordering::Relaxed);
-        });
+        let timed = Work {
+            update: |positions: &mut [f64],
+                     velocities: &mut [f64],
+                     best_positions: &[f64],
+                     rngs: &mut [Stream]| {
+                let start = Instant::now();
+                (work.update)(positions, velocities, best_positions, rngs);
+                let elapsed = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
+                nanos.fetch_add(elapsed, Ordering::Relaxed);
+            },
+            evaluate: |lane: Lane<'_, E>| {
+                let start = Instant::now();
+                (work.evaluate)(lane);
+                let elapsed = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
+                nanos.fetch_add(elapsed, Ordering::Relaxed);
+            },
+        };
+        rest.parallel(&timed);
         (
             true,
             first.saturating_add(Duration::from_nanos(nanos.into_inner())),
@@ -582,21 +635,26 @@ impl State {
             arch: arch(),
         });
         // Eqs. (11)-(12) and the evaluation, in the fixed batches of particles, on the path
-        // the parallelism chooses; every path runs the same batches through `work`.
-        let work = |lane: Lane<'_, F::Error>| {
+        // the parallelism chooses; every path runs the same batches through `evaluate`.
+        let update_particles = |positions: &mut [f64],
+                                velocities: &mut [f64],
+                                best_positions: &[f64],
+                                rngs: &mut [Stream]| {
             if let Some(update) = &update {
                 dispatch(
                     update.arch,
                     UpdateBatch {
-                        positions: &mut *lane.positions,
-                        velocities: &mut *lane.velocities,
-                        best_positions: lane.best_positions,
-                        rngs: &mut *lane.rngs,
+                        positions,
+                        velocities,
+                        best_positions,
+                        rngs,
                         dimension,
                         update,
                     },
                 );
             }
+        };
+        let evaluate = |lane: Lane<'_, F::Error>| {
             // A result the fitness leaves unwritten counts as failed, never stale; so do
             // unwritten constraint values.
             for result in lane.results.iter_mut() {
@@ -613,6 +671,10 @@ impl State {
                 constraints,
                 lane.results,
             );
+        };
+        let work = Work {
+            update: update_particles,
+            evaluate,
         };
         let lanes = Lanes {
             batch,
@@ -638,7 +700,8 @@ impl State {
                 true
             }
             Parallelism::Auto => {
-                let (parallel, cost) = lanes.auto(self.work, &work);
+                let retime = generation.is_multiple_of(AUTO_RETIME);
+                let (parallel, cost) = lanes.auto(self.work, retime, &work);
                 self.work = Some(cost);
                 parallel
             }

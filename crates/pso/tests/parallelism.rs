@@ -250,6 +250,64 @@ fn a_costly_lockstep_fitness_sees_the_same_batches_on_every_path() {
     }
 }
 
+/// The sphere, free for the first `cheap` calls and at least 200 µs a call after them.
+struct TurnsCostly {
+    cheap: usize,
+    calls: std::sync::atomic::AtomicUsize,
+}
+
+impl Fitness for TurnsCostly {
+    type Error = Infallible;
+
+    fn cost(&self, position: &[f64]) -> Result<f64, Infallible> {
+        let call = self
+            .calls
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        if call >= self.cheap {
+            let start = Instant::now();
+            while start.elapsed() < Duration::from_micros(200) {
+                std::hint::spin_loop();
+            }
+        }
+        Ok(sphere(position))
+    }
+}
+
+#[test]
+fn auto_follows_a_fitness_that_turns_costly_within_eight_generations() {
+    // 4 particles: generations 0–9 cost nothing, from generation 10 on at least 800 µs.
+    let config = Config::builder(vec![(-5.12, 5.12); 3])
+        .swarm_size(4)
+        .max_generations(30)
+        .seed(3)
+        .build()
+        .unwrap();
+    let fitness = TurnsCostly {
+        cheap: 4 * 10,
+        calls: 0.into(),
+    };
+    let auto = run(&config, Parallelism::Auto, 2, &fitness);
+    // A cheap generation is timed every eighth generation (and generation 0), so the first
+    // costly one, 10, is timed at 16 at the latest, and 17 goes to the pool. (Which of the
+    // cheap ones run serially is left unchecked: a busy machine can stretch a timed one past
+    // the threshold.)
+    assert!(
+        auto.parallel[17..].iter().all(|p| *p),
+        "{:?}",
+        auto.parallel
+    );
+    let serial = run(
+        &config,
+        Parallelism::Serial,
+        1,
+        &TurnsCostly {
+            cheap: 4 * 10,
+            calls: 0.into(),
+        },
+    );
+    assert_same(&serial, &auto, "auto against serial");
+}
+
 #[test]
 fn serial_never_leaves_the_calling_thread() {
     let config = lockstep_config();
