@@ -136,7 +136,7 @@ impl<const B: usize> LaneIntervals<B> {
 }
 
 /// Where `B` lanes fall in the table: whether inside, x (0 outside), s = 16·x and the
-/// interval's centre n (t = s − n).
+/// interval's centre n (t = s − n); s and n are meaningless for a lane outside.
 struct LanePoints<const B: usize> {
     inside: [bool; B],
     x: [f64; B],
@@ -211,7 +211,10 @@ impl Table {
         for i in 0..B {
             p.inside[i] = (0.0..TABLE_END).contains(&x[i]);
             p.x[i] = if p.inside[i] { x[i] } else { 0.0 };
-            p.s[i] = p.x[i] * PER_UNIT;
+            // From x itself, not from the selected value, so that t does not wait for the
+            // test: a lane outside gets a meaningless s and n (any float, NaN included, and
+            // `gather` clamps the index), and its values are replaced by the caller.
+            p.s[i] = x[i] * PER_UNIT;
             // Exact: the integer nearest to s, 0 ≤ n ≤ 256 for x in [0, 16).
             p.centre[i] = (p.s[i] + ROUNDER) - ROUNDER;
         }
@@ -479,17 +482,23 @@ mod tests {
     #[test]
     fn lanes_are_bit_identical_to_single_lookups() {
         let table = Table::get();
+        // Lanes outside the table (16, −0.1, NaN, ±∞, ±1e300) beside lanes inside it.
         let xs = [
             0.0,
             1e-300,
             0.03125,
+            f64::INFINITY,
             0.5,
             2.0 - 1e-16,
             9.2,
+            -1e300,
             15.999,
             16.0,
             -0.1,
             f64::NAN,
+            3.7,
+            1e300,
+            f64::NEG_INFINITY,
         ];
         // One `kept` throughout: every chunk but the first starts from another chunk's
         // intervals, and the ratio is read from the kept coefficients or gathered.
