@@ -108,19 +108,21 @@ pub enum Parallelism {
     /// Decide every generation from the measured cost of the previous one (the default).
     ///
     /// The solver times each generation's batches and adds up their durations, the cost of the
-    /// generation on one thread. While that cost is below [`Parallelism::AUTO_THRESHOLD`]
-    /// (50 µs), or the pool has one thread, the next generation runs serially on the calling
-    /// thread, without any rayon call; above it, the batches go to the pool as with
-    /// [`Parallelism::Parallel`]. With no measurement yet (generation 0, or the first
+    /// generation on one thread. While that cost is below the threshold, or the pool has one
+    /// thread, the next generation runs serially on the calling thread, without any rayon
+    /// call; above it, the batches go to the pool as with [`Parallelism::Parallel`]. The
+    /// threshold is [`Parallelism::AUTO_THRESHOLD_IN_POOL`] (12 µs) when the solver runs on a
+    /// worker of the pool, whose hand-off is cheap, and [`Parallelism::AUTO_THRESHOLD`]
+    /// (50 µs) from any other thread. With no measurement yet (generation 0, or the first
     /// generation after a checkpoint is deserialized), the first batch runs alone on the calling
     /// thread and its duration times the number of batches estimates the generation's cost.
     ///
-    /// A generation measured below an eighth of the threshold is so cheap that reading the
-    /// clock costs a few per cent of it; the generations after it are timed only every eighth
-    /// generation (0, 8, 16, …) until one measures above that, so a fitness that turns costly
-    /// goes to the pool at most 8 generations late. On the calling thread, the update of
-    /// Eqs. (11)–(12) runs for the whole swarm at once, and the fitness still gets the
-    /// configured batches.
+    /// A generation measured below half of [`Parallelism::AUTO_THRESHOLD_IN_POOL`] is so cheap
+    /// that reading the clock costs a few per cent of it; the generations after it are timed
+    /// only every eighth generation (0, 8, 16, …) until one measures above that, so a fitness
+    /// that turns costly goes to the pool at most 8 generations late. On the calling thread,
+    /// the update of Eqs. (11)–(12) runs for the whole swarm at once, and the fitness still
+    /// gets the configured batches.
     #[default]
     Auto,
     /// Every batch on the calling thread, one after another; rayon is never called.
@@ -131,9 +133,18 @@ pub enum Parallelism {
 }
 
 impl Parallelism {
-    /// The generation cost above which [`Parallelism::Auto`] goes parallel: 50 µs, a few times
-    /// the pool's hand-off cost.
+    /// The generation cost above which [`Parallelism::Auto`] goes parallel when the solver runs
+    /// on a thread outside the pool: 50 µs, a few times the cost of waking the pool's workers.
     pub const AUTO_THRESHOLD: std::time::Duration = std::time::Duration::from_micros(50);
+
+    /// The same when the solver runs on a worker of the pool (inside `ThreadPool::install`),
+    /// whose hand-off costs about a microsecond: 12 µs. Chosen from runs on two cores (the
+    /// function table of `cargo xtask bench` and throwaway runs of 10, 30 and 60 dimensions):
+    /// a 30-dimensional Rastrigin generation of 30 particles costs about 14 µs and runs about
+    /// a fifth faster on two threads, while sphere generations of 30 and 60 dimensions (4 and
+    /// 7 µs) run slower there, as the particles' streams and positions move between the
+    /// cores' caches.
+    pub const AUTO_THRESHOLD_IN_POOL: std::time::Duration = std::time::Duration::from_micros(12);
 }
 
 /// Stop when the best fitness has not improved by a relative `tolerance` for `generations`

@@ -217,14 +217,21 @@ fn split<T>(values: &[T], mid: usize) -> (&[T], &[T]) {
     values.split_at(mid.min(values.len()))
 }
 
-/// How often [`Parallelism::Auto`] times a generation that costs less than an eighth of
-/// [`Parallelism::AUTO_THRESHOLD`]: every this many generations.
+/// How often [`Parallelism::Auto`] times a generation that costs less than half of
+/// [`Parallelism::AUTO_THRESHOLD_IN_POOL`]: every this many generations.
 const AUTO_RETIME: usize = 8;
 
 /// Whether a generation costing `cost` on one thread is worth handing to the pool: never in a
-/// one-thread pool. Below the threshold rayon is not even asked for its size.
+/// one-thread pool; from a worker of the pool above [`Parallelism::AUTO_THRESHOLD_IN_POOL`],
+/// from any other thread above [`Parallelism::AUTO_THRESHOLD`]. Below the threshold rayon is
+/// not asked for the pool's size.
 fn worth_parallel(cost: Duration) -> bool {
-    cost >= Parallelism::AUTO_THRESHOLD && rayon::current_num_threads() > 1
+    let threshold = if rayon::current_thread_index().is_some() {
+        Parallelism::AUTO_THRESHOLD_IN_POOL
+    } else {
+        Parallelism::AUTO_THRESHOLD
+    };
+    cost >= threshold && rayon::current_num_threads() > 1
 }
 
 /// `work` on every batch of `$lanes` (a `Lanes`), the slices cut into batches by `$mut` and
@@ -348,7 +355,7 @@ impl<'a, E: Send> Lanes<'a, E> {
     /// threshold, parallel above it; without a measurement, the first batch runs alone and
     /// its duration times the number of batches stands for the cost. Returns whether any batch
     /// went to the pool, and the cost of this generation on one thread (the sum of its
-    /// batches' durations). A generation costing less than an eighth of the threshold is
+    /// batches' durations). A generation costing less than half of the lower threshold is
     /// timed only when `retime` (every [`AUTO_RETIME`]-th generation): the clock's two reads
     /// would otherwise cost a few per cent of it; in between, its cost is taken as `last`.
     fn auto<U: UpdateWork + Sync, V: Fn(Lane<'_, E>) + Sync>(
@@ -358,7 +365,7 @@ impl<'a, E: Send> Lanes<'a, E> {
         work: &Work<U, V>,
     ) -> (bool, Duration) {
         let (first, rest, estimate) = match last {
-            Some(cost) if !retime && cost < Parallelism::AUTO_THRESHOLD / 8 => {
+            Some(cost) if !retime && cost < Parallelism::AUTO_THRESHOLD_IN_POOL / 2 => {
                 self.serial(work);
                 return (false, cost);
             }

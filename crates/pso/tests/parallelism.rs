@@ -250,10 +250,21 @@ fn a_costly_lockstep_fitness_sees_the_same_batches_on_every_path() {
     }
 }
 
-/// The sphere, free for the first `cheap` calls and at least 200 µs a call after them.
+/// The sphere, free for the first `cheap` calls and at least `spin` a call after them.
 struct TurnsCostly {
     cheap: usize,
+    spin: Duration,
     calls: std::sync::atomic::AtomicUsize,
+}
+
+impl TurnsCostly {
+    fn new(cheap: usize, spin: Duration) -> Self {
+        TurnsCostly {
+            cheap,
+            spin,
+            calls: 0.into(),
+        }
+    }
 }
 
 impl Fitness for TurnsCostly {
@@ -265,7 +276,7 @@ impl Fitness for TurnsCostly {
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         if call >= self.cheap {
             let start = Instant::now();
-            while start.elapsed() < Duration::from_micros(200) {
+            while start.elapsed() < self.spin {
                 std::hint::spin_loop();
             }
         }
@@ -282,11 +293,13 @@ fn auto_follows_a_fitness_that_turns_costly_within_eight_generations() {
         .seed(3)
         .build()
         .unwrap();
-    let fitness = TurnsCostly {
-        cheap: 4 * 10,
-        calls: 0.into(),
-    };
-    let auto = run(&config, Parallelism::Auto, 2, &fitness);
+    let spin = Duration::from_micros(200);
+    let auto = run(
+        &config,
+        Parallelism::Auto,
+        2,
+        &TurnsCostly::new(4 * 10, spin),
+    );
     // A cheap generation is timed every eighth generation (and generation 0), so the first
     // costly one, 10, is timed at 16 at the latest, and 17 goes to the pool. (Which of the
     // cheap ones run serially is left unchecked: a busy machine can stretch a timed one past
@@ -300,11 +313,28 @@ fn auto_follows_a_fitness_that_turns_costly_within_eight_generations() {
         &config,
         Parallelism::Serial,
         1,
-        &TurnsCostly {
-            cheap: 4 * 10,
-            calls: 0.into(),
-        },
+        &TurnsCostly::new(4 * 10, spin),
     );
+    assert_same(&serial, &auto, "auto against serial");
+}
+
+#[test]
+fn inside_the_pool_auto_goes_parallel_above_the_lower_threshold() {
+    // 4 particles of at least 5 µs: a generation costs at least 20 µs, above the 12 µs of a
+    // solver on a worker of the pool (as `run` installs it), below the 50 µs from outside.
+    let spin = Duration::from_micros(5);
+    assert!(4 * spin > Parallelism::AUTO_THRESHOLD_IN_POOL);
+    assert!(4 * spin < Parallelism::AUTO_THRESHOLD);
+    let config = Config::builder(vec![(-5.12, 5.12); 3])
+        .swarm_size(4)
+        .max_generations(10)
+        .seed(3)
+        .build()
+        .unwrap();
+    let auto = run(&config, Parallelism::Auto, 2, &TurnsCostly::new(0, spin));
+    // Generation 0 is one batch, timed on the calling thread; every later one goes to the pool.
+    assert!(auto.parallel[1..].iter().all(|p| *p), "{:?}", auto.parallel);
+    let serial = run(&config, Parallelism::Serial, 1, &TurnsCostly::new(0, spin));
     assert_same(&serial, &auto, "auto against serial");
 }
 
