@@ -1006,7 +1006,8 @@ fn document(d: &Document<'_>) -> String {
          (`xtask/src/bench/functions.rs`), each run inside a rayon pool of 1 or 2 threads, \
          best and median of {FUNCTION_ROUNDS} interleaved rounds. The default \
          (`pso::Parallelism::Auto`) evaluates a generation cheaper than \
-         `Parallelism::AUTO_THRESHOLD` on the calling thread; the old default handed every \
+         `Parallelism::AUTO_THRESHOLD_IN_POOL` (12 µs: the solver runs on a worker of the \
+         pool) on the calling thread; the old default handed every \
          generation's batches of 4 to the pool. Both give bit-identical runs.\n\n\
          | Function | Threads | Setting | Best [ms] | Median [ms] |\n|---|---|---|---|---|"
     );
@@ -1148,13 +1149,21 @@ own before the product with x; the table results kept in memory for the cold clo
 call; the ISMC-RRCF integral, stored lane by lane under a condition); now one lane loop, \
 values in and out of the cold call, and a select on every lane: about 11 % less at 10 lanes \
 (interleaved runs in commit ca94ab6; the same bits; the same select in the PID lanes \
-measured no faster and was left out). What did not pay: copying each lane's interval row instead of gathering \
+measured no faster and was left out). Then the table's s = 16·x from x itself rather than \
+from the value selected inside the table, so that t no longer waits for the inside test at \
+each of the four evaluations (a lane outside gets a meaningless s, and the closed forms \
+replace its values): 195.5 → 182.6 ns per period at 1 lane, 20.3 → 19.3 per lane-period \
+at 10 lanes (interleaved runs in commit cd61b49; the same bits). What did not pay: copying each lane's interval row instead of gathering \
 (slower), the AVX2 build against the portable one (slower here, its gathers), blocks of 24 \
 (slower at 32 lanes) and of 64 (no faster at 64 and 128 lanes), the RK4 slopes summed as \
 they come so that fewer values stay live (no faster), the kept centres checked by a count \
 of differing lanes (no faster: the compiler counted the mask bit by bit), one all-inside \
 flag in place of the per-lane inside flags (much slower, 34.7 against 23.6 ns at 10 lanes), \
-and the reference and disturbance computed for the whole run before the loop (no faster). \
+the reference and disturbance computed for the whole run before the loop (no faster), \
+the odd power's special-lane test taken off its chain (slower: the compiler's code for \
+the rest changed), its R·y split into a 32-bit product that waits for the table and one \
+that does not (the compiler joined them again), and the odd power's table rows kept from \
+the last period like the intervals (s moves too much: 2.6 % of periods in the same row). \
 Early abandon empties a batch lane \
 by lane, and a block costs the same until its last lane ends, so `SimdPath::Auto` keeps \
 small batches on the scalar lockstep (`InstructionSet::auto_min_lanes`: fewer than 4 lanes \
@@ -1176,7 +1185,14 @@ one of them passes its cutoff. A candidate whose lanes all complete steps throug
 as before, so costs and tuned gains are bit-identical to one at a time (the robust table).\n\
 - **Serial generations for cheap fitness** (`crates/pso/src/solver.rs`, `Parallelism::Auto`): \
 a generation measured below the hand-off threshold runs on the calling thread with no rayon \
-call; the same batches either way.\n\
+call; the same batches either way. There the update of Eqs. (11)-(12) runs for the whole \
+swarm in one call (it had been one call per batch of 4), and a generation below 6 µs is \
+timed again only every eighth generation (reading the clock twice had been about 2 % of a \
+sphere-30 generation): sphere-30 on one thread 2.05 → 1.97 ms in interleaved runs (commit \
+c7eb805; the same bits). On a worker of the pool the threshold is 12 µs \
+(`Parallelism::AUTO_THRESHOLD_IN_POOL`; 50 µs from other threads, which must wake the \
+workers): Rastrigin-30 on two threads 6.9 → 6.0 ms in throwaway runs, sphere-30 still \
+serial (parallel it takes 3.3 ms against 2.0).\n\
 - **The update in blocks** (`crates/pso/src/solver.rs`, `update_dims`): Eqs. (11)-(12) by \
 blocks of 8 dimensions as arrays, the last partial block taken from the block that ends the \
 particle, so a 30-dimension particle runs as vector code throughout (the compiler had run \
@@ -1191,7 +1207,11 @@ removed both instead. Forcing `numerator` of the ISMC law inline: no change. Oth
 sizes: the batch table above. A refilling lockstep (each lane with its own period index and \
 the reference and disturbance precomputed for the run, so a finished lane takes the next \
 particle at once and both threads share one queue per generation): the per-lane bookkeeping \
-cost more per period than the better balance saved, in alternating runs against this code.\n\n\
+cost more per period than the better balance saved, in alternating runs against this code. \
+In the swarm's streams: the ChaCha rotations by 16 and 8 as byte shuffles, to take them off \
+the port that `vprold` shares (1.42 against 1.27 cycles per word); a particle's words copied \
+across the buffer's refill so that its dimensions run as one range (sphere-30 2.28 against \
+1.97 ms).\n\n\
 ## What the profile shows\n\n\
 `perf record -e cpu-clock` of the vector kernel (AVX-512, 32 lanes in one block of 32 with \
 spread gains, a throwaway example): 96 % in the inlined kernel and flat. The largest are the \
@@ -1207,7 +1227,17 @@ period's output (off the chain, a throwaway that changes the run) and without th
 the abandon check and the waveforms, a block of 16 still cost about 80 % of its full \
 period. The samples gather on loads and on the first use of long-latency results (the \
 boundary layer's division, the odd power's table reads); this machine has no hardware \
-counters to tell the front end from memory ordering. The \
+counters to tell the front end from memory ordering. Ablations (throwaway builds that change \
+the run, interleaved, one lane in a block of 16, after the table step above: 183 ns against \
+134 on the scalar lockstep) put most of the gap in the odd power: without it the block's \
+period falls by about 51 ns, the scalar lane's by 17. Alone in a loop, s^{5/7} of 16 lanes \
+has a latency of about 160 cycles against 90 for one scalar lane: its two levels of table \
+reads are gathers (the exp2 row's index needs the log row's M_i, through a 64-bit `vpmullq`), \
+where the scalar code has 5-cycle loads. Dropping the three RK4 table evaluations saves \
+about 16 ns each. So a period of the paper's tuning is bounded by a chain of about 180 ns \
+on this kernel, 1.8 s for its 201 generations of 50 000 periods before the swarm's own work \
+and the batches' imbalance; the 1.5-s target needs about 150 ns, close to the scalar lane's \
+own chain, and the bits fix the arithmetic of both. The \
 two-thread wall time depends on how evenly the batches of \
 a generation split (the balance bound above) and on other processes: a process that holds one \
 core for part of the run stalls every generation's second half, which is why the full \
