@@ -1192,7 +1192,10 @@ sphere-30 generation): sphere-30 on one thread 2.05 → 1.97 ms in interleaved r
 c7eb805; the same bits). On a worker of the pool the threshold is 12 µs \
 (`Parallelism::AUTO_THRESHOLD_IN_POOL`; 50 µs from other threads, which must wake the \
 workers): Rastrigin-30 on two threads 6.9 → 6.0 ms in throwaway runs, sphere-30 still \
-serial (parallel it takes 3.3 ms against 2.0).\n\
+serial (parallel it takes 3.3 ms against 2.0). A generation after one in the pool comes back \
+to the calling thread only below three quarters of the threshold: Rastrigin-30's 14 µs had \
+sent about a fifth of its generations back and forth (7.2 → 6.5 ms on two threads, best of 4 \
+interleaved throwaway runs on a busy machine, where `Parallel` took 6.0).\n\
 - **The update in blocks** (`crates/pso/src/solver.rs`, `update_dims`): Eqs. (11)-(12) by \
 blocks of 8 dimensions as arrays, the last partial block taken from the block that ends the \
 particle, so a 30-dimension particle runs as vector code throughout (the compiler had run \

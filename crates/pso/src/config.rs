@@ -113,7 +113,9 @@ pub enum Parallelism {
     /// call; above it, the batches go to the pool as with [`Parallelism::Parallel`]. The
     /// threshold is [`Parallelism::AUTO_THRESHOLD_IN_POOL`] (12 µs) when the solver runs on a
     /// worker of the pool, whose hand-off is cheap, and [`Parallelism::AUTO_THRESHOLD`]
-    /// (50 µs) from any other thread. With no measurement yet (generation 0, or the first
+    /// (50 µs) from any other thread. After a generation that went to the pool, the next one
+    /// comes back to the calling thread only below three quarters of the threshold, so that a
+    /// cost near it does not switch the path every few generations. With no measurement yet (generation 0, or the first
     /// generation after a checkpoint is deserialized), the first batch runs alone on the calling
     /// thread and its duration times the number of batches estimates the generation's cost.
     ///

@@ -151,9 +151,10 @@ pub struct State {
     /// Set when a stopping rule fired at `generation`.
     pub(crate) stop: Option<StopReason>,
     /// The cost of the last generation's batches on one thread, as measured under
-    /// [`Parallelism::Auto`] (`None` before a measurement). It steers only where the next
-    /// generation runs, never what it computes, and is not checkpointed.
-    pub(crate) work: Option<Duration>,
+    /// [`Parallelism::Auto`], and whether they went to the pool (`None` before a
+    /// measurement). It steers only where the next generation runs, never what it computes,
+    /// and is not checkpointed.
+    pub(crate) work: Option<(Duration, bool)>,
 }
 
 /// Per-generation buffers, allocated once per run; none of it survives a generation.
@@ -223,13 +224,20 @@ const AUTO_RETIME: usize = 8;
 
 /// Whether a generation costing `cost` on one thread is worth handing to the pool: never in a
 /// one-thread pool; from a worker of the pool above [`Parallelism::AUTO_THRESHOLD_IN_POOL`],
-/// from any other thread above [`Parallelism::AUTO_THRESHOLD`]. Below the threshold rayon is
+/// from any other thread above [`Parallelism::AUTO_THRESHOLD`], and after a generation that
+/// went to the pool (`was_parallel`) above three quarters of that, so that a cost near the
+/// threshold does not switch the path every few generations. Below the threshold rayon is
 /// not asked for the pool's size.
-fn worth_parallel(cost: Duration) -> bool {
+fn worth_parallel(cost: Duration, was_parallel: bool) -> bool {
     let threshold = if rayon::current_thread_index().is_some() {
         Parallelism::AUTO_THRESHOLD_IN_POOL
     } else {
         Parallelism::AUTO_THRESHOLD
+    };
+    let threshold = if was_parallel {
+        threshold * 3 / 4
+    } else {
+        threshold
     };
     cost >= threshold && rayon::current_num_threads() > 1
 }
@@ -351,8 +359,9 @@ impl<'a, E: Send> Lanes<'a, E> {
         for_each_batch!(self, batch, par_chunks_mut, par_chunks);
     }
 
-    /// [`Parallelism::Auto`]: serial while the last generation's cost `last` is below the
-    /// threshold, parallel above it; without a measurement, the first batch runs alone and
+    /// [`Parallelism::Auto`]: serial while the last generation's cost `last` (and whether it
+    /// went to the pool) is below the threshold ([`worth_parallel`]), parallel above it;
+    /// without a measurement, the first batch runs alone and
     /// its duration times the number of batches stands for the cost. Returns whether any batch
     /// went to the pool, and the cost of this generation on one thread (the sum of its
     /// batches' durations). A generation costing less than half of the lower threshold is
@@ -360,26 +369,26 @@ impl<'a, E: Send> Lanes<'a, E> {
     /// would otherwise cost a few per cent of it; in between, its cost is taken as `last`.
     fn auto<U: UpdateWork + Sync, V: Fn(Lane<'_, E>) + Sync>(
         self,
-        last: Option<Duration>,
+        last: Option<(Duration, bool)>,
         retime: bool,
         work: &Work<U, V>,
     ) -> (bool, Duration) {
-        let (first, rest, estimate) = match last {
-            Some(cost) if !retime && cost < Parallelism::AUTO_THRESHOLD_IN_POOL / 2 => {
+        let (first, rest, estimate, was_parallel) = match last {
+            Some((cost, _)) if !retime && cost < Parallelism::AUTO_THRESHOLD_IN_POOL / 2 => {
                 self.serial(work);
                 return (false, cost);
             }
-            Some(cost) => (Duration::ZERO, self, cost),
+            Some((cost, was_parallel)) => (Duration::ZERO, self, cost, was_parallel),
             None => {
                 let batches = u32::try_from(self.batches()).unwrap_or(u32::MAX);
                 let (first, rest) = self.split_first();
                 let start = Instant::now();
                 first.serial(work);
                 let first = start.elapsed();
-                (first, rest, first.saturating_mul(batches))
+                (first, rest, first.saturating_mul(batches), false)
             }
         };
-        if rest.rngs.is_empty() || !worth_parallel(estimate) {
+        if rest.rngs.is_empty() || !worth_parallel(estimate, was_parallel) {
             let start = Instant::now();
             rest.serial(work);
             return (false, first.saturating_add(start.elapsed()));
@@ -709,7 +718,7 @@ impl State {
             Parallelism::Auto => {
                 let retime = generation.is_multiple_of(AUTO_RETIME);
                 let (parallel, cost) = lanes.auto(self.work, retime, &work);
-                self.work = Some(cost);
+                self.work = Some((cost, parallel));
                 parallel
             }
         };

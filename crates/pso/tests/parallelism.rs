@@ -250,35 +250,41 @@ fn a_costly_lockstep_fitness_sees_the_same_batches_on_every_path() {
     }
 }
 
-/// The sphere, free for the first `cheap` calls and at least `spin` a call after them.
-struct TurnsCostly {
-    cheap: usize,
-    spin: Duration,
+/// The sphere, taking at least `first` a call for the first `calls_first` calls and at least
+/// `then` a call after them.
+struct TwoPhase {
+    calls_first: usize,
+    first: Duration,
+    then: Duration,
     calls: std::sync::atomic::AtomicUsize,
 }
 
-impl TurnsCostly {
-    fn new(cheap: usize, spin: Duration) -> Self {
-        TurnsCostly {
-            cheap,
-            spin,
+impl TwoPhase {
+    fn new(calls_first: usize, first: Duration, then: Duration) -> Self {
+        TwoPhase {
+            calls_first,
+            first,
+            then,
             calls: 0.into(),
         }
     }
 }
 
-impl Fitness for TurnsCostly {
+impl Fitness for TwoPhase {
     type Error = Infallible;
 
     fn cost(&self, position: &[f64]) -> Result<f64, Infallible> {
         let call = self
             .calls
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        if call >= self.cheap {
-            let start = Instant::now();
-            while start.elapsed() < self.spin {
-                std::hint::spin_loop();
-            }
+        let spin = if call < self.calls_first {
+            self.first
+        } else {
+            self.then
+        };
+        let start = Instant::now();
+        while start.elapsed() < spin {
+            std::hint::spin_loop();
         }
         Ok(sphere(position))
     }
@@ -298,7 +304,7 @@ fn auto_follows_a_fitness_that_turns_costly_within_eight_generations() {
         &config,
         Parallelism::Auto,
         2,
-        &TurnsCostly::new(4 * 10, spin),
+        &TwoPhase::new(4 * 10, Duration::ZERO, spin),
     );
     // A cheap generation is timed every eighth generation (and generation 0), so the first
     // costly one, 10, is timed at 16 at the latest, and 17 goes to the pool. (Which of the
@@ -313,7 +319,7 @@ fn auto_follows_a_fitness_that_turns_costly_within_eight_generations() {
         &config,
         Parallelism::Serial,
         1,
-        &TurnsCostly::new(4 * 10, spin),
+        &TwoPhase::new(4 * 10, Duration::ZERO, spin),
     );
     assert_same(&serial, &auto, "auto against serial");
 }
@@ -331,10 +337,44 @@ fn inside_the_pool_auto_goes_parallel_above_the_lower_threshold() {
         .seed(3)
         .build()
         .unwrap();
-    let auto = run(&config, Parallelism::Auto, 2, &TurnsCostly::new(0, spin));
+    let auto = run(&config, Parallelism::Auto, 2, &TwoPhase::new(0, spin, spin));
     // Generation 0 is one batch, timed on the calling thread; every later one goes to the pool.
     assert!(auto.parallel[1..].iter().all(|p| *p), "{:?}", auto.parallel);
-    let serial = run(&config, Parallelism::Serial, 1, &TurnsCostly::new(0, spin));
+    let serial = run(
+        &config,
+        Parallelism::Serial,
+        1,
+        &TwoPhase::new(0, spin, spin),
+    );
+    assert_same(&serial, &auto, "auto against serial");
+}
+
+#[test]
+fn auto_stays_in_the_pool_while_a_generation_costs_above_three_quarters_of_the_threshold() {
+    // 4 particles: at least 20 µs a generation for generations 0–4 (to the pool, above the
+    // 12 µs of a solver on a worker), then at least 10 µs, below 12 µs but above 9.
+    let config = Config::builder(vec![(-5.12, 5.12); 3])
+        .swarm_size(4)
+        .max_generations(20)
+        .seed(3)
+        .build()
+        .unwrap();
+    let (first, then) = (Duration::from_micros(5), Duration::from_nanos(2_500));
+    assert!(4 * then < Parallelism::AUTO_THRESHOLD_IN_POOL);
+    assert!(4 * then > Parallelism::AUTO_THRESHOLD_IN_POOL * 3 / 4);
+    let auto = run(
+        &config,
+        Parallelism::Auto,
+        2,
+        &TwoPhase::new(4 * 5, first, then),
+    );
+    assert!(auto.parallel[1..].iter().all(|p| *p), "{:?}", auto.parallel);
+    let serial = run(
+        &config,
+        Parallelism::Serial,
+        1,
+        &TwoPhase::new(4 * 5, first, then),
+    );
     assert_same(&serial, &auto, "auto against serial");
 }
 
