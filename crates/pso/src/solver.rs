@@ -213,6 +213,22 @@ struct Work<U, V> {
     evaluate: V,
 }
 
+impl<U: UpdateWork, V> Work<U, V> {
+    /// The update and then the evaluation of one batch, as a task in the pool runs them.
+    fn batch<E>(&self, lane: Lane<'_, E>)
+    where
+        V: Fn(Lane<'_, E>),
+    {
+        (self.update)(
+            &mut *lane.positions,
+            &mut *lane.velocities,
+            lane.best_positions,
+            &mut *lane.rngs,
+        );
+        (self.evaluate)(lane);
+    }
+}
+
 /// `values` split after `mid` elements (all of them if there are fewer).
 fn split<T>(values: &[T], mid: usize) -> (&[T], &[T]) {
     values.split_at(mid.min(values.len()))
@@ -345,17 +361,9 @@ impl<'a, E: Send> Lanes<'a, E> {
         for_each_batch!(self, &work.evaluate, chunks_mut, chunks);
     }
 
-    /// The batches handed to the current rayon pool, each updated and evaluated in its task.
-    fn parallel<U: UpdateWork + Sync, V: Fn(Lane<'_, E>) + Sync>(self, work: &Work<U, V>) {
-        let batch = |lane: Lane<'_, E>| {
-            (work.update)(
-                &mut *lane.positions,
-                &mut *lane.velocities,
-                lane.best_positions,
-                &mut *lane.rngs,
-            );
-            (work.evaluate)(lane);
-        };
+    /// The batches handed to the current rayon pool, `batch` on each in its task (the update
+    /// and evaluation of [`Work::batch`]).
+    fn parallel(self, batch: &(impl Fn(Lane<'_, E>) + Sync)) {
         for_each_batch!(self, batch, par_chunks_mut, par_chunks);
     }
 
@@ -394,24 +402,12 @@ impl<'a, E: Send> Lanes<'a, E> {
             return (false, first.saturating_add(start.elapsed()));
         }
         let nanos = AtomicU64::new(0);
-        let timed = Work {
-            update: |positions: &mut [f64],
-                     velocities: &mut [f64],
-                     best_positions: &[f64],
-                     rngs: &mut [Stream]| {
-                let start = Instant::now();
-                (work.update)(positions, velocities, best_positions, rngs);
-                let elapsed = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
-                nanos.fetch_add(elapsed, Ordering::Relaxed);
-            },
-            evaluate: |lane: Lane<'_, E>| {
-                let start = Instant::now();
-                (work.evaluate)(lane);
-                let elapsed = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
-                nanos.fetch_add(elapsed, Ordering::Relaxed);
-            },
-        };
-        rest.parallel(&timed);
+        rest.parallel(&|lane: Lane<'_, E>| {
+            let start = Instant::now();
+            work.batch(lane);
+            let elapsed = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
+            nanos.fetch_add(elapsed, Ordering::Relaxed);
+        });
         (
             true,
             first.saturating_add(Duration::from_nanos(nanos.into_inner())),
@@ -711,7 +707,7 @@ impl State {
                 false
             }
             Parallelism::Parallel => {
-                lanes.parallel(&work);
+                lanes.parallel(&|lane| work.batch(lane));
                 self.work = None;
                 true
             }
