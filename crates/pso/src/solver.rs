@@ -1055,14 +1055,17 @@ impl Pso {
     }
 }
 
-/// `2^-53`, the scale of `rand`'s `StandardUniform` for `f64`.
-const UNIT: f64 = 1.0 / (1u64 << 53) as f64;
-
 /// The `f64` that `rand`'s `StandardUniform` makes of the 64-bit draw `word` (`rng.random()`):
 /// its top 53 bits, converted exactly, times `2^-53`; uniform in `[0, 1)`.
+///
+/// The same value without an integer conversion, which AVX2 and SSE2 have no vector
+/// instruction for (the compiler converted lane by lane): the low 52 of the 53 bits as the
+/// fraction of a float in `[1, 2)`, minus 1, plus the top bit, halved, each step exact.
 #[inline(always)]
 fn unit(word: u64) -> f64 {
-    UNIT * (word >> 11) as f64
+    let low = f64::from_bits(0x3ff0_0000_0000_0000 | ((word >> 11) & ((1 << 52) - 1))) - 1.0;
+    let top = if word >> 63 == 1 { 1.0 } else { 0.0 };
+    (low + top) * 0.5
 }
 
 /// The 64-bit draw of two consecutive words of a stream, the first one low (`next_u64`).
@@ -1501,6 +1504,14 @@ mod tests {
             assert_eq!(unit(word).to_bits(), expected.to_bits(), "{word:#x}");
         }
         assert!(unit(u64::MAX) < 1.0);
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn unit_is_standard_uniform(word: u64) {
+            let expected = (word >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
+            proptest::prop_assert_eq!(unit(word).to_bits(), expected.to_bits());
+        }
     }
 
     #[test]
