@@ -1182,18 +1182,36 @@ mod tests {
     /// Exact values, so that any change to the method is noticed.
     #[test]
     fn lanes_are_bit_identical_to_one_lane() {
-        let power = Power::new(5, 7);
+        // Every exponent, random normal doubles of every binade and the extremes of the
+        // exponent and of the table's intervals.
+        let extremes = [
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            f64::MAX,
+            -f64::MAX,
+            1.0,
+            f64::from_bits(1.0f64.to_bits() - 1),
+            2.0 - f64::EPSILON,
+            -1.5,
+        ];
         let mut bits = stream(7);
-        for _ in 0..2000 {
-            let s: [f64; 4] = core::array::from_fn(|_| normal(&mut bits));
-            let lanes = power.apply_lanes(s);
-            for i in 0..4 {
-                assert_eq!(
-                    lanes[i].to_bits(),
-                    power.apply(s[i]).to_bits(),
-                    "s = {:e}",
-                    s[i]
-                );
+        for (p, q) in EXPONENTS {
+            let power = Power::new(p, q);
+            for round in 0..2000 {
+                let s: [f64; 8] = if round == 0 {
+                    extremes
+                } else {
+                    core::array::from_fn(|_| normal(&mut bits))
+                };
+                let lanes = power.apply_lanes(s);
+                for i in 0..8 {
+                    assert_eq!(
+                        lanes[i].to_bits(),
+                        power.apply(s[i]).to_bits(),
+                        "{p}/{q}, s = {:e}",
+                        s[i]
+                    );
+                }
             }
         }
         let special = [
