@@ -1060,12 +1060,19 @@ impl Pso {
 ///
 /// The same value without an integer conversion, which AVX2 and SSE2 have no vector
 /// instruction for (the compiler converted lane by lane): the low 52 of the 53 bits as the
-/// fraction of a float in `[1, 2)`, minus 1, plus the top bit, halved, each step exact.
+/// fraction of a float in `[1, 2)`, minus 1, plus the top bit, halved, each step exact. Where
+/// the instruction set has the conversion, the update uses [`unit_converted`].
 #[inline(always)]
 fn unit(word: u64) -> f64 {
     let low = f64::from_bits(0x3ff0_0000_0000_0000 | ((word >> 11) & ((1 << 52) - 1))) - 1.0;
     let top = if word >> 63 == 1 { 1.0 } else { 0.0 };
     (low + top) * 0.5
+}
+
+/// [`unit()`] with the integer conversion: `StandardUniform`'s own formula.
+#[inline(always)]
+fn unit_converted(word: u64) -> f64 {
+    (1.0 / (1u64 << 53) as f64) * (word >> 11) as f64
 }
 
 /// The 64-bit draw of two consecutive words of a stream, the first one low (`next_u64`).
@@ -1117,9 +1124,10 @@ impl WithIsa for UpdateBatch<'_> {
 /// Eqs. (11) and (12) for one particle, then the velocity and position bounds.
 ///
 /// Per dimension, `r1` then `r2` are drawn from the particle's stream, each from two words
-/// ([`draw`], made an `f64` by [`unit()`]); the words of as many dimensions as the stream's buffer
-/// holds are read there at once (`Stream::take_most`), never copied. Inlined, so that it is compiled
-/// for the caller's instruction set, whose shuffles `isa` gives.
+/// ([`draw`], made an `f64` by [`unit()`] or [`unit_converted`]); the words of as many
+/// dimensions as the stream's buffer holds are read there at once (`Stream::take_most`), never
+/// copied. Inlined, so that it is compiled for the caller's instruction set, whose steps `isa`
+/// gives.
 #[inline(always)]
 fn update_particle(
     position: &mut [f64],
@@ -1224,6 +1232,7 @@ fn update_within(
             words,
             coefficients,
             &bound,
+            isa,
         );
         j += m;
     }
@@ -1245,6 +1254,7 @@ fn update_dims(
     words: &[u32],
     coefficients: [f64; 3],
     bound: &impl Fn(f64, f64, f64, f64) -> (f64, f64),
+    isa: impl Isa,
 ) {
     let n = x.len();
     if n < LANES {
@@ -1255,6 +1265,7 @@ fn update_dims(
                 &words[4 * j..4 * j + 4],
                 coefficients,
                 bound,
+                isa,
             );
         }
         return;
@@ -1270,6 +1281,7 @@ fn update_dims(
             &words[4 * j..],
             coefficients,
             bound,
+            isa,
         )
     });
     for j in (0..n - r).step_by(LANES) {
@@ -1280,6 +1292,7 @@ fn update_dims(
             &words[4 * j..],
             coefficients,
             bound,
+            isa,
         );
         x[j..j + LANES].copy_from_slice(&xs);
         v[j..j + LANES].copy_from_slice(&vs);
@@ -1309,6 +1322,7 @@ fn update_block(
     words: &[u32],
     coefficients: [f64; 3],
     bound: &impl Fn(f64, f64, f64, f64) -> (f64, f64),
+    isa: impl Isa,
 ) -> ([f64; LANES], [f64; LANES]) {
     let (x, v, p, g) = (&x[..LANES], &v[..LANES], &p[..LANES], &g[..LANES]);
     let (lo, hi, v_max) = (&lo[..LANES], &hi[..LANES], &v_max[..LANES]);
@@ -1321,6 +1335,7 @@ fn update_block(
             &words[4 * j..4 * j + 4],
             coefficients,
             bound,
+            isa,
         );
     }
     (xs, vs)
@@ -1335,7 +1350,15 @@ fn update_one(
     words: &[u32],
     [inertia, c1, c2]: [f64; 3],
     bound: &impl Fn(f64, f64, f64, f64) -> (f64, f64),
+    isa: impl Isa,
 ) -> (f64, f64) {
+    let unit = |word| {
+        if isa.converts_u64() {
+            unit_converted(word)
+        } else {
+            unit(word)
+        }
+    };
     let (r1, r2) = (unit(draw(&words[..2])), unit(draw(&words[2..4])));
     // Eq. (11) with χ1 = C1·r1, χ2 = C2·r2.
     let vel = inertia * v0 + c1 * r1 * (p - x0) + c2 * r2 * (g - x0);
@@ -1502,6 +1525,11 @@ mod tests {
         ] {
             let expected = (word >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
             assert_eq!(unit(word).to_bits(), expected.to_bits(), "{word:#x}");
+            assert_eq!(
+                unit_converted(word).to_bits(),
+                expected.to_bits(),
+                "{word:#x}"
+            );
         }
         assert!(unit(u64::MAX) < 1.0);
     }

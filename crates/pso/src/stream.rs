@@ -23,8 +23,9 @@
 //! for any instruction set. The transpose from rows to blocks at the end is not: the compiler
 //! turns it into word-by-word moves, so [`Isa`] gives it as two-row shuffles: AVX-512
 //! permutes on x86-64-v4, AVX2 shuffles on x86-64-v3 and the same selection word by word
-//! elsewhere. [`dispatch`] runs a computation ([`WithIsa`]) compiled for the CPU's
-//! instruction set.
+//! elsewhere. [`Isa`] also says whether the instruction set converts 64-bit integers to floats
+//! in vectors, for the draws' floats. [`dispatch`] runs a computation ([`WithIsa`]) compiled
+//! for the CPU's instruction set.
 
 use std::fmt;
 
@@ -49,8 +50,16 @@ const LANES: usize = 16;
 /// A row of the state: one word of each of the [`LANES`] blocks (or, transposed, a block).
 type Row = [u32; LANES];
 
-/// The shuffles of an instruction set, for the transpose of the block function.
+/// The steps whose best form depends on the instruction set: the shuffles of the transpose of
+/// the block function, and the conversion of a draw to a float.
 pub(crate) trait Isa: Copy {
+    /// Whether the instruction set converts 64-bit integers to floats in vectors (AVX-512
+    /// does; AVX2 and SSE2 do not, and the compiler then converts lane by lane).
+    #[inline(always)]
+    fn converts_u64(self) -> bool {
+        false
+    }
+
     /// `a` and `b` with the words `i` of `a` and `i − SIZE` of `b` exchanged, for every `i`
     /// with bit `SIZE` set.
     fn swap<const SIZE: usize>(self, a: Row, b: Row) -> (Row, Row);
@@ -75,6 +84,11 @@ impl Isa for Portable {
 /// x86-64-v4: each new row is one AVX-512 permute of the two rows.
 #[cfg(target_arch = "x86_64")]
 impl Isa for pulp::x86::V4 {
+    #[inline(always)]
+    fn converts_u64(self) -> bool {
+        true
+    }
+
     #[inline(always)]
     fn swap<const SIZE: usize>(self, a: Row, b: Row) -> (Row, Row) {
         use std::arch::x86_64::__m512i;
@@ -141,7 +155,7 @@ impl Isa for pulp::x86::V3 {
 pub(crate) trait WithIsa {
     /// The result.
     type Output;
-    /// Runs the computation with the shuffles of `isa`.
+    /// Runs the computation with the steps of `isa`.
     fn run<I: Isa>(self, isa: I) -> Self::Output;
 }
 
