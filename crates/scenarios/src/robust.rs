@@ -152,9 +152,9 @@ pub struct RobustFitness {
     criterion: Criterion,
     periods: AtomicU64,
     sample_order: SampleOrder,
-    /// Whether the samples after the first [`ONE_AT_A_TIME`] can run side by side in one batch
-    /// of the vector kernel (the worst case, whose sample cutoffs do not change as samples complete, and
-    /// sample loops that differ only in their plant).
+    /// Whether the samples after the first [`ONE_AT_A_TIME`] (all of them under an objective
+    /// that abandons nothing) can run side by side in one batch of the vector kernel: sample
+    /// loops that differ only in their plant.
     rest_in_lanes: bool,
     /// The samples' run order, a permutation of `0 … samples − 1`; changed only by
     /// [`RobustFitness::learn_order`].
@@ -211,10 +211,9 @@ impl RobustFitness {
             .collect::<Result<_, _>>()?;
         let order = (0..samples.len()).collect();
         let objective = objective.validate()?;
-        let rest_in_lanes = objective == Objective::Worst
-            && samples
-                .windows(2)
-                .all(|w| w[0].closed_loop().same_but_plant(w[1].closed_loop()));
+        let rest_in_lanes = samples
+            .windows(2)
+            .all(|w| w[0].closed_loop().same_but_plant(w[1].closed_loop()));
         Ok(Self {
             nominal: scenario.evaluator()?,
             samples,
@@ -240,10 +239,11 @@ impl RobustFitness {
     }
 
     /// The fitness with every batch run by `path` ([`crate::ClosedLoop::with_simd`]; the
-    /// default is [`SimdPath::Auto`]). Under the worst case, a batch's samples after the
-    /// first two run side by side on the vector kernel, a lane per candidate and sample, except
-    /// on [`SimdPath::Scalar`], where they run one sample at a time for all candidates on the
-    /// scalar lockstep. Costs and tuned gains are the same on every path.
+    /// default is [`SimdPath::Auto`]). A batch's samples after the first two (all of them
+    /// under an objective that is not monotone, which abandons nothing) run side by side on
+    /// the vector kernel, a lane per candidate and sample, except on [`SimdPath::Scalar`],
+    /// where they run one sample at a time for all candidates on the scalar lockstep. Costs and
+    /// tuned gains are the same on every path.
     #[must_use]
     pub fn with_simd(mut self, path: SimdPath) -> Self {
         self.nominal = self.nominal.with_simd(path);
@@ -570,7 +570,7 @@ impl Fitness for RobustFitness {
             if alive.is_empty() {
                 return;
             }
-            if run >= ONE_AT_A_TIME && lanes_next {
+            if (run >= ONE_AT_A_TIME || !self.objective.monotone()) && lanes_next {
                 match self.rest_in_lanes(order.get(run..).unwrap_or_default(), &positions, alive) {
                     Ok(done) => {
                         for (slot, result) in done {
@@ -619,8 +619,8 @@ impl RobustFitness {
     /// have run them. Each candidate's evaluation: if every lane completed, the race's steps
     /// over the samples in `rest`'s order (so the same evaluation, to the bit, as one sample
     /// at a time); otherwise abandoned, with the lower bound nominal + weight · the largest
-    /// of its sample costs and partial costs (the worst case: `rest_in_lanes` holds only for
-    /// it). `Err(alive)` if the batch has no vector form.
+    /// of its sample costs and partial costs (the worst case, the only objective that gives a
+    /// lane a cutoff). `Err(alive)` if the batch has no vector form.
     #[allow(
         clippy::type_complexity,
         reason = "the candidates go back unchanged when the lanes do not run"
@@ -748,7 +748,8 @@ impl RobustFitness {
 /// How many samples, in the current order, a batch runs one at a time (for all its candidates
 /// still in the race) before it runs the rest side by side. The first samples abandon most
 /// candidates, which side by side would run every sample until then; on the paper budget over
-/// 16 samples, 2 measured faster than 1 and 3 (`docs/PERFORMANCE.md`, "Robust tuning").
+/// 16 samples, 2 measured faster than 1 and 3 (`docs/PERFORMANCE.md`, "Robust tuning"). Under
+/// an objective that is not monotone nothing is abandoned, and every sample runs side by side.
 const ONE_AT_A_TIME: usize = 2;
 
 fn set(
@@ -1061,16 +1062,11 @@ mod tests {
                     other => panic!("{objective:?}: {other:?}"),
                 }
             }
-            // The same work, except where the batch runs the samples after the first two side by
-            // side (the worst case), whose lanes of one candidate end together.
-            assert_eq!(
-                objective == Objective::Worst,
-                f.rest_in_lanes,
-                "{objective:?}"
-            );
-            if !f.rest_in_lanes {
-                assert_eq!(f.simulated_periods() - before, batch_periods);
-            }
+            // The batch runs the samples after the first two (all of them, under an objective
+            // that abandons nothing) side by side, under every objective: the same results,
+            // not the same work.
+            assert!(f.rest_in_lanes, "{objective:?}");
+            assert!(batch_periods > 0 && f.simulated_periods() > before);
             assert!(results.iter().any(Result::is_err));
             if objective.monotone() {
                 assert!(

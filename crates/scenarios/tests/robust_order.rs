@@ -71,20 +71,27 @@ fn tune_on(
         .unwrap()
 }
 
-/// Under the worst case the batches run the samples after the first two side by side on the vector
-/// kernel (`SimdPath::Auto`, the portable build on a CPU without AVX-512), or one sample at a
-/// time on the scalar lockstep (`SimdPath::Scalar`): the same gains, fitness and robust cost,
-/// on one and two threads, with other work.
+/// Under every objective the batches run the samples after the first two (all of them under
+/// an objective that abandons nothing, `MeanStd(k > 0)`) side by side on the vector kernel
+/// (`SimdPath::Auto`, and the portable build), or one sample at a time on the scalar lockstep
+/// (`SimdPath::Scalar`): the same gains, fitness and robust cost, on one and two threads, with
+/// other work.
 #[test]
 fn samples_side_by_side_tune_the_same_gains_as_one_at_a_time() {
     let (scenario, set) = short(6);
+    for objective in [Objective::Worst, Objective::Q95, Objective::MeanStd(1.0)] {
+        samples_side_by_side_under(&scenario, &set, objective);
+    }
+}
+
+fn samples_side_by_side_under(scenario: &Scenario, set: &UncertaintySet, objective: Objective) {
     let robust = RobustSettings {
-        set,
-        objective: Objective::Worst,
+        set: set.clone(),
+        objective,
         weight: 1.0,
     };
     let scalar = tune_on(
-        &scenario,
+        scenario,
         &robust,
         SampleOrder::WorstFirst,
         SimdPath::Scalar,
@@ -95,22 +102,25 @@ fn samples_side_by_side_tune_the_same_gains_as_one_at_a_time() {
         (SimdPath::Auto, 2),
         (SimdPath::Portable, 2),
     ] {
-        let lanes = tune_on(&scenario, &robust, SampleOrder::WorstFirst, simd, threads);
+        let lanes = tune_on(scenario, &robust, SampleOrder::WorstFirst, simd, threads);
         assert_eq!(
             lanes.tuning.gains, scalar.tuning.gains,
-            "{simd:?} {threads}"
+            "{objective:?} {simd:?} {threads}"
         );
         assert_eq!(
             lanes.tuning.fitness.to_bits(),
-            scalar.tuning.fitness.to_bits()
+            scalar.tuning.fitness.to_bits(),
+            "{objective:?}"
         );
         assert_eq!(lanes.cost, scalar.cost);
         assert_eq!(lanes.tuning.failed, scalar.tuning.failed);
         assert_eq!(lanes.tuning.evaluations, scalar.tuning.evaluations);
-        // The lanes ran: a candidate's samples end together, not one by one.
-        assert_ne!(
-            lanes.tuning.simulated_periods, scalar.tuning.simulated_periods,
-            "{simd:?} {threads}"
+        // Where candidates are abandoned, the lanes ran: a candidate's samples end together,
+        // not one by one. Where none is, every sample runs to its end on either path.
+        assert_eq!(
+            lanes.tuning.simulated_periods == scalar.tuning.simulated_periods,
+            !objective.monotone(),
+            "{objective:?} {simd:?} {threads}"
         );
     }
 }
