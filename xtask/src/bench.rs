@@ -17,8 +17,8 @@ use pso::{Batch, Evaluation, Fitness};
 
 use scenarios::{
     Action, AnyController, ClosedLoop, ControllerConfig, ControllerKind, Divergence,
-    InstructionSet, Observation, SampleOrder, Scenario, ScenarioError, SimdPath, TuneResult,
-    TuneSettings, TuningFitness, Waveform, tune,
+    InstructionSet, Objective, Observation, SampleOrder, Scenario, ScenarioError, SimdPath,
+    TuneResult, TuneSettings, TuningFitness, Waveform, tune,
 };
 
 use crate::Error;
@@ -504,16 +504,41 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         "robust tuning, 20 x 200 over {} samples, worst case: samples worst first side by side on 1 and {threads} threads, worst first and in their given order one at a time on {threads} ...",
         robust::SAMPLES
     ));
-    let robust_one = robust::robust_tune(SampleOrder::WorstFirst, SimdPath::Auto, 1)?;
-    let robust_two = robust::robust_tune(SampleOrder::WorstFirst, SimdPath::Auto, threads)?;
-    let robust_serial = robust::robust_tune(SampleOrder::WorstFirst, SimdPath::Scalar, threads)?;
-    let robust_given = robust::robust_tune(SampleOrder::Given, SimdPath::Scalar, threads)?;
+    let worst = Objective::Worst;
+    let robust_one = robust::robust_tune(worst, SampleOrder::WorstFirst, SimdPath::Auto, 1)?;
+    let robust_two = robust::robust_tune(worst, SampleOrder::WorstFirst, SimdPath::Auto, threads)?;
+    let robust_serial =
+        robust::robust_tune(worst, SampleOrder::WorstFirst, SimdPath::Scalar, threads)?;
+    let robust_given = robust::robust_tune(worst, SampleOrder::Given, SimdPath::Scalar, threads)?;
+    let same = |a: &robust::RobustRun, b: &robust::RobustRun| {
+        a.result.gains == b.result.gains && a.result.fitness.to_bits() == b.result.fitness.to_bits()
+    };
     let robust_identical = [&robust_two, &robust_serial, &robust_given]
         .iter()
-        .all(|r| {
-            r.result.gains == robust_one.result.gains
-                && r.result.fitness.to_bits() == robust_one.result.fitness.to_bits()
+        .all(|r| same(r, &robust_one));
+    let mut objective_rows = Vec::new();
+    for (name, objective) in [
+        ("q95", Objective::Q95),
+        ("mean + 1·std", Objective::MeanStd(1.0)),
+    ] {
+        progress(&format!(
+            "robust tuning, 20 x 200 over {} samples, {name}: side by side and one at a time on {threads} threads ...",
+            robust::SAMPLES
+        ));
+        let lanes =
+            robust::robust_tune(objective, SampleOrder::WorstFirst, SimdPath::Auto, threads)?;
+        let scalar = robust::robust_tune(
+            objective,
+            SampleOrder::WorstFirst,
+            SimdPath::Scalar,
+            threads,
+        )?;
+        objective_rows.push(ObjectiveRow {
+            name,
+            identical: same(&lanes, &scalar),
+            runs: [lanes, scalar],
         });
+    }
 
     progress("benchmark functions, 30 x 500, 1 and 2 threads ...");
     let function_rows = functions::benchmark_functions(FUNCTION_ROUNDS)?;
@@ -670,6 +695,17 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             run.result.simulated_periods
         ));
     }
+    for row in &objective_rows {
+        let [lanes, scalar] = &row.runs;
+        lines.push(format!(
+            "robust tuning 20 × 200 × {} samples, {}, {threads} threads: side by side {:.1} s, one at a time {:.1} s, gains {}",
+            robust::SAMPLES,
+            row.name,
+            lanes.result.wall_seconds,
+            scalar.result.wall_seconds,
+            if row.identical { "bit-identical" } else { "DIFFERENT" }
+        ));
+    }
     lines.push(format!(
         "robust tuned gains {:?}, fitness {:.6e}, {} on every run",
         robust_one.result.gains,
@@ -721,6 +757,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             portable: portable.as_ref(),
             robust: [&robust_one, &robust_two, &robust_serial, &robust_given],
             robust_identical,
+            objective_rows: &objective_rows,
             function_rows: &function_rows,
         });
         crate::output::write_bytes(&path, text.as_bytes())?;
@@ -768,7 +805,17 @@ struct Document<'a> {
     /// Robust tunings: worst first on 1 and 2 threads, given order on 2.
     robust: [&'a robust::RobustRun; 4],
     robust_identical: bool,
+    objective_rows: &'a [ObjectiveRow],
     function_rows: &'a [functions::FunctionTiming],
+}
+
+/// A robust tuning under another objective than the worst case, worst first on `threads`.
+struct ObjectiveRow {
+    name: &'static str,
+    /// Side by side (`SimdPath::Auto`) and one at a time (`SimdPath::Scalar`).
+    runs: [robust::RobustRun; 2],
+    /// Whether both found the same gains and fitness, bit for bit.
+    identical: bool,
 }
 
 /// The document under `docs/` that the bench writes on a CPU whose vector kernel prefers
@@ -1125,6 +1172,30 @@ fn document(d: &Document<'_>) -> String {
     );
     let _ = writeln!(
         s,
+        "\nThe other objectives over the same samples, worst first, {threads} threads: side by \
+         side (`SimdPath::Auto`; under mean + 1·std, which abandons no candidate, every sample \
+         of a batch at once) against one at a time (`SimdPath::Scalar`).\n\n\
+         | Objective | Side by side [s] | One at a time [s] | Speed-up | Tuned gains |\n\
+         |---|---|---|---|---|"
+    );
+    for row in d.objective_rows {
+        let [lanes, scalar] = &row.runs;
+        let _ = writeln!(
+            s,
+            "| {} | {:.1} | {:.1} | {:.2}× | {} |",
+            row.name,
+            lanes.result.wall_seconds,
+            scalar.result.wall_seconds,
+            scalar.result.wall_seconds / lanes.result.wall_seconds,
+            if row.identical {
+                "bit-identical"
+            } else {
+                "**DIFFERENT**"
+            }
+        );
+    }
+    let _ = writeln!(
+        s,
         "\n## The tuned gains\n\n\
          ISMC-RRCF, seed 1, 20 × 200, ISE: {:?}, ISE = {:.6e}; the paper's gains give \
          3.6761e-4 (SPEC §4 self-check). {} of {} evaluations were abandoned early, {} \
@@ -1267,7 +1338,11 @@ still in the race runs at once: \
 one batch on the vector kernel with each lane on its own sample's plant (per-lane \
 coefficients of N, K and a, and Δ), a candidate's lanes one group that ends together when \
 one of them passes its cutoff. A candidate whose lanes all complete steps through the race \
-as before, so costs and tuned gains are bit-identical to one at a time (the robust table).\n\
+as before, so costs and tuned gains are bit-identical to one at a time (the robust table). \
+Under q95 and mean + k·std the lanes have no cutoff and run to their end; the candidate's \
+bound is then checked sample by sample in the race's order, as one at a time, and under mean \
++ k·std with k > 0, which abandons nothing, every sample runs side by side from the first \
+(the objectives table).\n\
 - **Serial generations for cheap fitness** (`crates/pso/src/solver.rs`, `Parallelism::Auto`): \
 a generation measured below the hand-off threshold runs on the calling thread with no rayon \
 call; the same batches either way. There the update of Eqs. (11)-(12) runs for the whole \

@@ -1,8 +1,8 @@
 //! Robust ISMC-RRCF tuning at the paper's budget (20 × 200) over 16 samples of the robust
-//! scenario's uncertainty set, worst case: with the samples raced worst first (the default)
-//! and in their given order, a batch's samples after the first two side by side on the vector
-//! kernel (the default, `SimdPath::Auto`) or one at a time on the scalar lockstep
-//! (`SimdPath::Scalar`).
+//! scenario's uncertainty set, under an objective (the worst case, q95, mean + 1·std): with the
+//! samples raced worst first (the default) and in their given order, a batch's samples after
+//! the first two side by side on the vector kernel (the default, `SimdPath::Auto`) or one at a
+//! time on the scalar lockstep (`SimdPath::Scalar`).
 
 use scenarios::{
     ControllerConfig, ControllerKind, Objective, RobustSettings, SampleOrder, Scenario, SimdPath,
@@ -23,8 +23,9 @@ pub(crate) struct RobustRun {
     pub(crate) cpu: Option<f64>,
 }
 
-/// The robust tuning with `order` and `simd` on a pool of `threads`.
+/// The robust tuning under `objective` with `order` and `simd` on a pool of `threads`.
 pub(crate) fn robust_tune(
+    objective: Objective,
     order: SampleOrder,
     simd: SimdPath,
     threads: usize,
@@ -39,7 +40,7 @@ pub(crate) fn robust_tune(
         .map_err(|e| Error::run("robust.toml", e))?;
     let robust = RobustSettings {
         set,
-        objective: Objective::Worst,
+        objective,
         weight: 1.0,
     };
     let controller = ControllerConfig::new(ControllerKind::IsmcRrcf, Vec::new());
