@@ -129,12 +129,16 @@ impl Power {
         let mut special = [false; B];
         let mut bits = [0u64; B];
         for i in 0..B {
-            let b = s[i].to_bits();
-            special[i] = ((b & !SIGN_BIT) >> 52).wrapping_sub(1) >= 0x7fe;
+            // The biased exponent is in [1, 0x7fe] exactly for the normal finite s, those with
+            // MIN_POSITIVE ≤ |s| ≤ MAX: compared as floats (NaN fails both), which vector
+            // units do in one step; AVX2 has no unsigned 64-bit comparison.
+            let magnitude = s[i].abs();
+            special[i] = !(f64::MIN_POSITIVE..=f64::MAX).contains(&magnitude);
             // A special lane computes 1.0's power (discarded), so every step stays in range.
-            bits[i] = if special[i] { 1.0f64.to_bits() } else { b };
+            bits[i] = if special[i] { 1.0 } else { s[i] }.to_bits();
         }
         let mut y = [0i64; B];
+        let mut y_float = [0.0; B];
         let mut r = [0.0; B];
         for i in 0..B {
             let biased = (bits[i] & !SIGN_BIT) >> 52;
@@ -143,6 +147,12 @@ impl Power {
             let log = &LOG[(mantissa >> 44) as usize & 255];
             r[i] = (f64::from_bits(mantissa | ONE) - log.c) * log.inv_c;
             y[i] = (e << 31) + log.log2_c;
+            // `y as f64` without a 64-bit integer conversion (AVX2 has none, so the compiler
+            // converted lane by lane): the biased exponent and M_i (both in [0, 2³¹)) become
+            // floats through the fraction bits of 2⁵², and e·2³¹ + M_i (|y| < 2⁴¹) is exact.
+            let e_float = f64::from_bits(TWO_POW_52_BITS | biased) - (TWO_POW_52 + 1023.0);
+            let m_float = f64::from_bits(TWO_POW_52_BITS | log.log2_c as u64) - TWO_POW_52;
+            y_float[i] = e_float * TWO_POW_31 + m_float;
         }
         let [b1, b2, b3, b4, b5] = self.binomial;
         let mut out = [0.0; B];
@@ -152,7 +162,7 @@ impl Power {
             let x = self.ratio_hi * y[i] + (1 << 42);
             let k = x >> 43;
             let rest = f64::from_bits((x & ((1 << 43) - 1)) as u64 + (ONE_AND_A_HALF - (1 << 42)));
-            let f = (rest - 1.5) + y[i] as f64 * self.ratio_lo;
+            let f = (rest - 1.5) + y_float[i] * self.ratio_lo;
             let expm1 = f * (EXP_C1 + f * (EXP_C2 + f * (EXP_C3 + f * EXP_C4)));
             let product = (expm1 + binomial) + expm1 * binomial;
             let [hi, lo] = EXP2[(k & 511) as usize];
@@ -182,6 +192,9 @@ const ONE: u64 = 0x3ff0 << 48;
 const ONE_AND_A_HALF: u64 = 0x3ff8 << 48;
 const TWO_POW_21: f64 = (1u64 << 21) as f64;
 const TWO_POW_31: f64 = (1u64 << 31) as f64;
+const TWO_POW_52: f64 = (1u64 << 52) as f64;
+/// The bits of 2⁵²: with an integer n < 2⁵² in the fraction, the float is 2⁵² + n exactly.
+const TWO_POW_52_BITS: u64 = 0x4330 << 48;
 
 /// a = 3·2⁻¹¹ ≥ |f|: 2⁻¹⁰ from rounding to k/512, 2⁻¹¹ from ρ_lo·y·2⁻³¹.
 const EXP_RANGE: f64 = 3.0 / 2048.0;
@@ -1297,6 +1310,8 @@ mod tests {
             // |r| < 2⁻⁹ over the whole interval.
             assert!((entry.c - lo) / entry.c < 2f64.powi(-9), "{i}");
             assert!((hi - entry.c) / entry.c < 2f64.powi(-9), "{i}");
+            // `apply_lanes` takes M_i through the fraction bits of 2⁵²: it must be in [0, 2³¹).
+            assert!((0..1 << 31).contains(&entry.log2_c), "{i}");
             let log2 = entry.log2_c as f64 / TWO_POW_31;
             assert!((entry.c.log2() - log2).abs() <= f64::EPSILON, "{i}");
             assert_eq!(entry.inv_c, 1.0 / entry.c);
