@@ -9,7 +9,9 @@ use crate::ScenarioError;
 /// reference) or at every RK4 stage (the disturbance).
 ///
 /// The simulator is generic over it, so an implementation is inlined into the loop. A value
-/// that is not finite ends the run as diverged.
+/// that is not finite ends the run as diverged. `value` must be a function of `t` alone: the
+/// vector kernel evaluates a [`crate::ClosedLoop`]'s signals once on its grid and reuses them
+/// in every later run of that loop.
 pub trait Signal {
     /// The value at time `t` \[s\].
     fn value(&self, t: f64) -> f64;

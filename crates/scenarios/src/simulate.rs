@@ -353,6 +353,8 @@ pub struct ClosedLoop<R, D, P = TruePlant> {
     noise: Vec<f64>,
     /// Which kernel runs lockstep batches that have a vector form.
     simd: SimdPath,
+    /// The signals on the grid, evaluated once for the vector kernel.
+    signals: vector::SignalTable,
 }
 
 impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
@@ -379,6 +381,7 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
             sensor: Sensor::IDEAL,
             noise: Vec::new(),
             simd: SimdPath::Auto,
+            signals: vector::SignalTable::default(),
         })
     }
 

@@ -2,7 +2,8 @@
 //! CPU has them), its portable build and the scalar lockstep give the same runs bit for bit,
 //! for ISMC-RRCF (fixed and adaptive boundary layer), PI-RRCF (both realizations) and PID
 //! batches of any size, with and without the actuator and sensor
-//! stages, early abandon and divergence; and a tuning gives the same gains on every path.
+//! stages, early abandon and divergence; a loop's later runs, which read its signals from a
+//! table, match its first; and a tuning gives the same gains on every path.
 //! The AVX2 build's blocks (4 to 16 lanes, as the batch needs) are all exercised: batches of
 //! 1, 3, 5, 9, 11, 16, 20 and 33 lanes.
 
@@ -10,8 +11,8 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use scenarios::{
     Actuator, AnyController, ControllerConfig, ControllerKind, Criterion, Cutoff, Evaluator,
-    InstructionSet, RealizationKind, Run, Scenario, Sensor, SimdPath, SwitchingKind, TuneSettings,
-    TuningFitness, Uncertainty,
+    InstructionSet, Pulse, RealizationKind, Run, Scenario, Sensor, SimdPath, Sinusoid,
+    SwitchingKind, TuneSettings, TuningFitness, Uncertainty, Waveform,
 };
 
 /// Every f64 of the runs, bit for bit (Debug prints each float's shortest round-trip form).
@@ -86,10 +87,20 @@ fn short(mut scenario: Scenario, horizon: f64) -> Scenario {
 }
 
 /// The paper's loop, disturbed, and a lab's: ±2 V at 500 V/s, noise and quantization, ΔN.
+/// The paper's disturbance starts at 12 s, past these runs, so theirs is its pulse and
+/// sinusoid moved into them.
 fn settings() -> Vec<(&'static str, Scenario)> {
     let paper = short(Scenario::paper(), 12.0);
     let mut disturbed = paper.clone();
     disturbed.disturbed = true;
+    let mut d = Waveform::paper_disturbance();
+    d.pulses[0] = Pulse {
+        start: 4.0,
+        end: Some(5.0),
+        ..d.pulses[0]
+    };
+    d.sinusoids[0].start = 8.0;
+    disturbed.disturbance = d;
     let mut lab = disturbed.clone();
     lab.actuator = Actuator {
         rate_limit: 500.0,
@@ -324,6 +335,53 @@ fn avx2_blocks_are_the_fewest_of_at_most_16_lanes_each_of_whole_vectors_no_wider
             (block - 4) * blocks < lanes,
             "{lanes} lanes: {blocks} of {block}"
         );
+    }
+}
+
+#[test]
+fn later_runs_of_a_loop_read_its_signals_from_the_table_with_the_same_bits() {
+    // The vector kernel evaluates r(t) and d(t) itself on a loop's first lockstep and reads
+    // them from the loop's table on later ones: with three substeps a period and a
+    // disturbance that changes within the run (a pulse, a ramp and a sinusoid), the lab
+    // loop's runs stay those of the scalar lockstep, run after run.
+    let (_, mut lab) = settings().pop().unwrap();
+    lab.simulation.substeps = 3;
+    lab.simulation.horizon = 6.0;
+    lab.disturbance = Waveform {
+        table: vec![[3.0, 0.0], [4.0, -0.1]],
+        pulses: vec![Pulse {
+            value: 0.2,
+            start: 1.0,
+            end: Some(2.0),
+        }],
+        sinusoids: vec![Sinusoid {
+            amplitude: 0.05,
+            angular_frequency: 3.0,
+            phase: 0.0,
+            start: 2.5,
+            end: None,
+            include_end: false,
+        }],
+        ..Waveform::default()
+    };
+    let gains = draws(ControllerKind::IsmcRrcf, 9, 11);
+    let lab = with_controller(
+        &lab,
+        ControllerConfig::new(ControllerKind::IsmcRrcf, gains[0].clone()),
+    );
+    let runs = |evaluator: &Evaluator| {
+        let mut controllers: Vec<AnyController> = gains
+            .iter()
+            .map(|g| evaluator.controller(g).unwrap())
+            .collect();
+        bits(&evaluator.evaluate_lockstep(&mut controllers, &[]))
+    };
+    let scalar = runs(&lab.evaluator().unwrap().with_simd(SimdPath::Scalar));
+    for path in &PATHS[1..] {
+        let evaluator = lab.evaluator().unwrap().with_simd(*path);
+        for run in 0..3 {
+            assert_eq!(runs(&evaluator), scalar, "{path:?}, run {run}");
+        }
     }
 }
 

@@ -35,6 +35,9 @@
     reason = "lane loops index several arrays at once; the indexed form is what vectorizes"
 )]
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, OnceLock};
+
 use super::{
     Accumulator, ClosedLoop, Cutoff, Divergence, ONSET_WINDOW, Outcome, Run, collect_runs, diverged,
 };
@@ -313,6 +316,87 @@ impl Batch {
             Self::Pid(c) => build(c, ts),
         }
     }
+}
+
+/// A loop's signals on its grid, for the vector kernel: per control period k, r(t) and, for
+/// each substep j, d(t₀), d(t₀ + h/2) and d(t₀ + h) (t = k·Ts, t₀ = t + j·h), the values the
+/// kernel would evaluate, so that the runs of a tuning read them rather than evaluate them
+/// again in every run (a [`Signal`] is a function of t). Evaluated on the loop's second
+/// vector lockstep (a loop run once pays nothing), and only up to [`SIGNAL_VALUES`] values:
+/// longer grids evaluate the signals in the loop.
+#[derive(Default)]
+pub(crate) struct SignalTable {
+    /// Whether a vector lockstep ran on the loop.
+    used: AtomicBool,
+    table: OnceLock<Option<Arc<[f64]>>>,
+}
+
+/// A copy keeps the table and its count.
+impl Clone for SignalTable {
+    fn clone(&self) -> Self {
+        Self {
+            used: AtomicBool::new(self.used.load(Ordering::Relaxed)),
+            table: self.table.clone(),
+        }
+    }
+}
+
+/// The largest signal table kept (16 MiB): the paper's 50-s grid needs 200 000 values.
+const SIGNAL_VALUES: usize = 1 << 21;
+
+/// The table follows from the loop's grid and signals, which `ClosedLoop`'s comparison covers.
+impl PartialEq for SignalTable {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for SignalTable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("SignalTable")
+    }
+}
+
+impl<R: Signal, D: Signal, P> ClosedLoop<R, D, P> {
+    /// The loop's [`SignalTable`]: `1 + 3·substeps` values a period, or `None` for a grid
+    /// longer than [`SIGNAL_VALUES`] values.
+    fn signal_table(&self) -> Option<&[f64]> {
+        if !self.signals.used.swap(true, Ordering::Relaxed) {
+            // The first use: the kernel evaluates the signals itself.
+            return None;
+        }
+        let (ts, substeps) = (self.config.ts, self.config.substeps);
+        let stride = 1 + 3 * substeps as usize;
+        self.signals
+            .table
+            .get_or_init(|| {
+                let values = self.periods.checked_mul(stride)?;
+                if values > SIGNAL_VALUES {
+                    return None;
+                }
+                let (h, half) = stage_steps(ts, substeps);
+                let mut table = Vec::with_capacity(values);
+                for k in 0..self.periods {
+                    // The times exactly as the kernel forms them.
+                    let t = k as f64 * ts;
+                    table.push(self.reference.value(t));
+                    for j in 0..substeps {
+                        let t0 = t + f64::from(j) * h;
+                        table.push(self.disturbance.value(t0));
+                        table.push(self.disturbance.value(t0 + half));
+                        table.push(self.disturbance.value(t0 + h));
+                    }
+                }
+                Some(table.into())
+            })
+            .as_deref()
+    }
+}
+
+/// The RK4 step h = Ts/substeps and h/2.
+fn stage_steps(ts: f64, substeps: u32) -> (f64, f64) {
+    let h = ts / f64::from(substeps);
+    (h, 0.5 * h)
 }
 
 impl<R: Signal, D: Signal> ClosedLoop<R, D, TruePlant> {
@@ -619,9 +703,10 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
 ) -> Vec<Run> {
     let ts = cl.config.ts;
     let substeps = cl.config.substeps;
-    let h = ts / f64::from(substeps);
-    let half = 0.5 * h;
+    let (h, half) = stage_steps(ts, substeps);
     let sixth = h / 6.0;
+    let signals = cl.signal_table();
+    let stride = 1 + 3 * substeps as usize;
     // The table is the same for every plant; each lane's coefficients are its own.
     let table = plants.get(0).plant();
     let onsets = &cl.onsets;
@@ -697,7 +782,11 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
         }
         // k < 2³² is exact in f64.
         let t = k as f64 * ts;
-        let r = cl.reference.value(t);
+        let row = signals.and_then(|table| table.get(k * stride..(k + 1) * stride));
+        let r = match row {
+            Some(&[r, ..]) => r,
+            _ => cl.reference.value(t),
+        };
         if !r.is_finite() {
             while lp.live > 0 {
                 finish(
@@ -880,9 +969,15 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
         // next stage, every stage state checked against the domain.
         for j in 0..substeps {
             let t0 = t + f64::from(j) * h;
-            let d1 = cl.disturbance.value(t0);
-            let d2 = cl.disturbance.value(t0 + half);
-            let d4 = cl.disturbance.value(t0 + h);
+            let stage = 1 + 3 * j as usize;
+            let (d1, d2, d4) = match row.and_then(|row| row.get(stage..stage + 3)) {
+                Some(&[d1, d2, d4]) => (d1, d2, d4),
+                _ => (
+                    cl.disturbance.value(t0),
+                    cl.disturbance.value(t0 + half),
+                    cl.disturbance.value(t0 + h),
+                ),
+            };
             if let Some(value) = [d1, d2, d4].into_iter().find(|d| !d.is_finite()) {
                 while lp.live > 0 {
                     let outcome = diverged(t0 + h, Divergence::Disturbance { value });
