@@ -1228,7 +1228,15 @@ faster in interleaved throwaway runs. The AVX2 kernel has almost no gathers (the
 loads the odd power's rows lane by lane) and no fused multiply-adds, like the others, so \
 every path gives the same bits. Tried and dropped there: the odd power's i64 → f64 \
 conversion by the exact 1.5·2⁵² addition in place of the scalar conversions that AVX2 and \
-SSE2 lack (2 % faster at 10 lanes on AVX2, 15 % slower on the portable build).\n";
+SSE2 lack (2 % faster at 10 lanes on AVX2, 15 % slower on the portable build). What \
+stayed later: the odd power makes that float from the biased exponent and M_i through the \
+fraction bits of 2⁵² (two small integers, no carry into the exponent), and tests for special \
+inputs with float comparisons (AVX2 has no unsigned 64-bit one); and the kernel reads r(t) \
+and d(t) from a table the loop keeps after its first run, where each run had evaluated them \
+four times a period (off the lanes' chains, but about 7 % of a 10-lane period's \
+instructions). Each was measured in its commit: instruction counts from \
+`valgrind --tool=callgrind` and interleaved wall times of 10 and 64 lanes, on AVX2 and the \
+portable build.\n";
 
 /// How the loop is made fast, and what the profile showed; fixed text under the measured
 /// figures.

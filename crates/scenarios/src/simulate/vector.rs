@@ -1165,6 +1165,56 @@ mod tests {
     use super::*;
     use crate::{ControllerConfig, ControllerKind, Criterion, Evaluator, Scenario};
 
+    #[test]
+    fn the_signal_table_holds_the_signals_at_the_stage_times_from_the_second_use() {
+        use crate::{SimulationConfig, Waveform};
+        let grid = |horizon: f64| SimulationConfig {
+            ts: 1e-3,
+            horizon,
+            substeps: 2,
+        };
+        let (reference, disturbance) = (Waveform::paper_reference(), Waveform::paper_disturbance());
+        let cl = ClosedLoop::new(
+            TruePlant::exact(ipmc_plant::Plant::default()),
+            reference.clone(),
+            disturbance.clone(),
+            grid(30.0),
+        )
+        .unwrap();
+        assert!(
+            cl.signal_table().is_none(),
+            "the first use evaluates in the loop"
+        );
+        let table = cl.signal_table().expect("built on the second use");
+        assert_eq!(table.len(), 30_000 * 7);
+        for k in [0, 9_999, 10_000, 12_000, 12_999, 13_000, 25_000, 29_999] {
+            let t = k as f64 * 1e-3;
+            let mut expected = vec![reference.value(t)];
+            for j in 0..2 {
+                let t0 = t + f64::from(j) * 5e-4;
+                for stage in [t0, t0 + 2.5e-4, t0 + 5e-4] {
+                    expected.push(disturbance.value(stage));
+                }
+            }
+            let row: Vec<u64> = table[k * 7..(k + 1) * 7]
+                .iter()
+                .map(|v| v.to_bits())
+                .collect();
+            let expected: Vec<u64> = expected.iter().map(|v| v.to_bits()).collect();
+            assert_eq!(row, expected, "period {k}");
+        }
+        // 2²¹ values at most: 150 000 periods of 7 are more, and stay in the loop.
+        let long = ClosedLoop::new(
+            TruePlant::exact(ipmc_plant::Plant::default()),
+            reference,
+            disturbance,
+            grid(300.0),
+        )
+        .unwrap();
+        assert!(long.signal_table().is_none());
+        assert!(long.signal_table().is_none());
+    }
+
     /// The robust scenario's first `n` samples, 8 s long, each on `path`.
     fn samples(n: usize, path: SimdPath) -> Vec<Evaluator> {
         let mut scenario =
