@@ -319,7 +319,9 @@ impl Plant {
         kept: &model::LaneIntervals<B>,
     ) -> [f64; B] {
         let (mut ratio, inside) = self.table.ratio_lanes(x, kept);
-        if inside.contains(&false) {
+        if let Some(inside) = inside
+            && inside.contains(&false)
+        {
             [_, ratio] = outside_lanes(x, &inside, [[0.0; B], ratio]);
         }
         ratio

@@ -97,6 +97,9 @@ pub struct LaneIntervals<const B: usize> {
     centre: [f64; B],
     /// Its coefficients, `[function][k][lane]`.
     c: [[[f64; B]; DEGREE + 1]; 2],
+    /// Whether every centre is one of 1 … 255, whose intervals lie inside [0, [`TABLE_END`]):
+    /// then lanes that hold their intervals are all inside the table.
+    interior: bool,
 }
 
 impl<const B: usize> Default for LaneIntervals<B> {
@@ -112,6 +115,7 @@ impl<const B: usize> LaneIntervals<B> {
         Self {
             centre: [f64::NAN; B],
             c: [[[0.0; B]; DEGREE + 1]; 2],
+            interior: false,
         }
     }
 
@@ -167,6 +171,12 @@ impl Table {
         if !kept.holds(&points) {
             kept.c = [self.gather(&points, 0), self.gather(&points, 1)];
             kept.centre = points.centre;
+            // Centre n holds the x with 16·x within ½ of n (ties to even: n = 1 takes
+            // 1/32 < x, n = 255 takes x < 15.96875): inside the table for n in 1 … 255.
+            kept.interior = points
+                .centre
+                .iter()
+                .all(|n| (1.0..=(INTERVALS - 2) as f64).contains(n));
         }
         let t = local(&points.s, &kept.centre);
         // One loop for both interpolants and the product: with the polynomials in a loop of
@@ -182,21 +192,23 @@ impl Table {
     }
 
     /// The second half of [`Table::lookup_lanes`] only: √G(x)/G′(x) per lane, and whether x
-    /// was inside the table; the coefficients from `kept` if every lane is in its kept
-    /// interval, else gathered (half of them, and `kept` unchanged).
+    /// was inside the table (`None`: every lane was); the coefficients from `kept` if every
+    /// lane is in its kept interval, else gathered (half of them, and `kept` unchanged).
+    /// Lanes that hold kept intervals inside the table are inside it, unchecked.
     #[inline(always)]
     pub(crate) fn ratio_lanes<const B: usize>(
         self,
         x: &[f64; B],
         kept: &LaneIntervals<B>,
-    ) -> ([f64; B], [bool; B]) {
+    ) -> ([f64; B], Option<[bool; B]>) {
         let points = Self::points(x);
-        let ratio = if kept.holds(&points) {
-            estrin(&kept.c[1], &local(&points.s, &kept.centre))
+        if kept.holds(&points) {
+            let ratio = estrin(&kept.c[1], &local(&points.s, &kept.centre));
+            (ratio, (!kept.interior).then_some(points.inside))
         } else {
-            estrin(&self.gather(&points, 1), &local(&points.s, &points.centre))
-        };
-        (ratio, points.inside)
+            let ratio = estrin(&self.gather(&points, 1), &local(&points.s, &points.centre));
+            (ratio, Some(points.inside))
+        }
     }
 
     /// The lanes' intervals and local variables, as [`Table::lookup`] computes them.
@@ -506,11 +518,13 @@ mod tests {
         for chunk in xs.chunks(4) {
             let mut x = [0.0; 4];
             x[..chunk.len()].copy_from_slice(chunk);
-            let (stale, _) = table.ratio_lanes(&x, &kept);
+            let (stale, stale_inside) = table.ratio_lanes(&x, &kept);
             let (g, ratio, inside) = table.lookup_lanes(&x, &mut kept);
-            let (fresh, _) = table.ratio_lanes(&x, &kept);
+            let (fresh, fresh_inside) = table.ratio_lanes(&x, &kept);
             assert_eq!(stale.map(f64::to_bits), ratio.map(f64::to_bits));
             assert_eq!(fresh.map(f64::to_bits), ratio.map(f64::to_bits));
+            assert_eq!(stale_inside.unwrap_or([true; 4]), inside);
+            assert_eq!(fresh_inside.unwrap_or([true; 4]), inside);
             for i in 0..4 {
                 match table.lookup(x[i]) {
                     Some((g1, r1)) => {
@@ -565,6 +579,43 @@ mod tests {
             let above = lookup(boundary * (1.0 + 1e-15)).expect("inside");
             for (b, a) in [(below.0, above.0), (below.1, above.1)] {
                 assert!((b - a).abs() <= 4e-14 * a, "x = {boundary}: {b} vs {a}");
+            }
+        }
+    }
+
+    #[test]
+    fn ratios_in_kept_intervals_inside_the_table_skip_the_check_and_only_those() {
+        // Centres 1 … 255 are inside [0, 16) however x lies in them; centre 0 holds x < 0 and
+        // centre 256 x ≥ 16 too (16·x = 0.5 and 255.5 round to the even 0 and 256).
+        let table = Table::get();
+        let below = |v: f64| f64::from_bits(v.to_bits() - 1);
+        let above = |v: f64| f64::from_bits(v.to_bits() + 1);
+        let interior = [above(1.0 / 32.0), 3.0, 7.5, below(255.5 / 16.0)];
+        for x in [
+            interior,
+            [1.0 / 32.0, 3.0, 7.5, 9.0],
+            [-0.01, 3.0, 7.5, 9.0],
+            [3.0, 255.5 / 16.0, 7.5, 9.0],
+            [3.0, 7.5, below(16.0), 9.0],
+            [3.0, 7.5, 16.0, 9.0],
+        ] {
+            let kept_before = LaneIntervals::new();
+            let (_, gathered) = table.ratio_lanes(&x, &kept_before);
+            assert!(gathered.is_some(), "{x:?}: gathered, so checked");
+            let mut kept = LaneIntervals::new();
+            let (g, ratio, inside) = table.lookup_lanes(&x, &mut kept);
+            let (fresh, fresh_inside) = table.ratio_lanes(&x, &kept);
+            assert_eq!(fresh_inside.is_none(), x == interior, "{x:?}");
+            for i in 0..4 {
+                let expected = table.lookup(x[i]);
+                assert_eq!(inside[i], expected.is_some(), "x = {}", x[i]);
+                let fresh_in = fresh_inside.is_none_or(|inside| inside[i]);
+                assert_eq!(fresh_in, expected.is_some(), "x = {}", x[i]);
+                if let Some((g1, r1)) = expected {
+                    assert_eq!(g[i].to_bits(), g1.to_bits(), "x = {}", x[i]);
+                    assert_eq!(ratio[i].to_bits(), r1.to_bits(), "x = {}", x[i]);
+                    assert_eq!(fresh[i].to_bits(), r1.to_bits(), "x = {}", x[i]);
+                }
             }
         }
     }
