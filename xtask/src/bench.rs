@@ -1234,7 +1234,8 @@ fraction bits of 2⁵² (two small integers, no carry into the exponent), and te
 inputs with float comparisons (AVX2 has no unsigned 64-bit one); and the kernel reads r(t) \
 and d(t) from a table the loop keeps after its first run, where each run had evaluated them \
 four times a period (off the lanes' chains, but about 7 % of a 10-lane period's \
-instructions). Each was measured in its commit: instruction counts from \
+instructions); and the RK4 stages' table lookups skip the inside-the-table check when every \
+lane holds a kept interval inside the table. Each was measured in its commit: instruction counts from \
 `valgrind --tool=callgrind` and interleaved wall times of 10 and 64 lanes, on AVX2 and the \
 portable build.\n";
 
