@@ -206,9 +206,15 @@ impl RobustFitness {
                 "the robust weight must be finite and >= 0",
             ));
         }
-        let samples: Vec<Evaluator> = (0..set.samples())
+        let mut samples: Vec<Evaluator> = (0..set.samples())
             .map(|i| set.apply(i, scenario).evaluator())
             .collect::<Result<_, _>>()?;
+        // One signal table for all of them (they differ in their plants only).
+        if let Some((first, rest)) = samples.split_first_mut() {
+            for sample in rest {
+                sample.share_signals_with(first);
+            }
+        }
         let order = (0..samples.len()).collect();
         let objective = objective.validate()?;
         let rest_in_lanes = samples
@@ -1122,6 +1128,42 @@ mod tests {
         let given = fitness(Objective::Worst);
         given.learn_order(&paper);
         assert_eq!(given.sample_order(), [0, 1, 2]);
+    }
+
+    #[test]
+    fn the_samples_share_one_signal_table() {
+        let mut scenario = Scenario::paper();
+        scenario.simulation.horizon = 0.5;
+        let controller = ControllerConfig::paper();
+        scenario.controller = ControllerConfig {
+            gains: controller
+                .kind
+                .search_bounds()
+                .iter()
+                .map(|b| b.upper)
+                .collect(),
+            ..controller.clone()
+        };
+        let set = UncertaintySet::new(6, 5)
+            .unwrap()
+            .with_output(Spread::uniform(-0.05, 0.05).unwrap());
+        let settings = TuneSettings {
+            particles: 6,
+            generations: 4,
+            batch_size: 3,
+            ..TuneSettings::default()
+        };
+        let f = RobustFitness::new(&scenario, &set, Objective::Worst, 1.0, settings.criterion)
+            .unwrap()
+            .with_sample_order(SampleOrder::WorstFirst);
+        run_swarm(controller.kind, &f, &settings, &mut (), 0, || 0).unwrap();
+        let first = f.samples[0].closed_loop();
+        for (i, sample) in f.samples.iter().enumerate() {
+            assert!(
+                sample.closed_loop().shares_built_signals_with(first),
+                "sample {i}"
+            );
+        }
     }
 
     #[test]

@@ -550,6 +550,12 @@ impl<M: PlantModel> Evaluator<M> {
         &self.closed_loop
     }
 
+    /// Makes this evaluator's loop share `other`'s signal table where the loops differ only
+    /// in their plants.
+    pub(crate) fn share_signals_with(&mut self, other: &Self) {
+        self.closed_loop.share_signals_with(&other.closed_loop);
+    }
+
     /// The scenario's tuning constraints.
     #[must_use]
     pub fn constraints(&self) -> &Constraints {

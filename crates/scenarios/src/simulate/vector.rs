@@ -324,21 +324,18 @@ impl Batch {
 /// again in every run (a [`Signal`] is a function of t). Evaluated on the loop's second
 /// vector lockstep (a loop run once pays nothing), and only up to [`SIGNAL_VALUES`] values:
 /// longer grids evaluate the signals in the loop.
-#[derive(Default)]
-pub(crate) struct SignalTable {
-    /// Whether a vector lockstep ran on the loop.
-    used: AtomicBool,
-    table: OnceLock<Option<Arc<[f64]>>>,
-}
+///
+/// Copies of a loop share its table, as loops of one scenario's samples can
+/// ([`ClosedLoop::share_signals_with`]): their signals and grid are the same.
+#[derive(Clone, Default)]
+pub(crate) struct SignalTable(Arc<SignalCache>);
 
-/// A copy keeps the table and its count.
-impl Clone for SignalTable {
-    fn clone(&self) -> Self {
-        Self {
-            used: AtomicBool::new(self.used.load(Ordering::Relaxed)),
-            table: self.table.clone(),
-        }
-    }
+/// The shared state of a [`SignalTable`].
+#[derive(Default)]
+struct SignalCache {
+    /// Whether a vector lockstep ran on a loop that shares the table.
+    used: AtomicBool,
+    table: OnceLock<Option<Box<[f64]>>>,
 }
 
 /// The largest signal table kept (16 MiB): the paper's 50-s grid needs 200 000 values.
@@ -361,13 +358,14 @@ impl<R: Signal, D: Signal, P> ClosedLoop<R, D, P> {
     /// The loop's [`SignalTable`]: `1 + 3·substeps` values a period, or `None` for a grid
     /// longer than [`SIGNAL_VALUES`] values.
     fn signal_table(&self) -> Option<&[f64]> {
-        if !self.signals.used.swap(true, Ordering::Relaxed) {
+        if !self.signals.0.used.swap(true, Ordering::Relaxed) {
             // The first use: the kernel evaluates the signals itself.
             return None;
         }
         let (ts, substeps) = (self.config.ts, self.config.substeps);
         let stride = 1 + 3 * substeps as usize;
         self.signals
+            .0
             .table
             .get_or_init(|| {
                 let values = self.periods.checked_mul(stride)?;
@@ -390,6 +388,25 @@ impl<R: Signal, D: Signal, P> ClosedLoop<R, D, P> {
                 Some(table.into())
             })
             .as_deref()
+    }
+}
+
+impl<R: Signal + PartialEq, D: Signal + PartialEq, P: crate::ContinuousPlant> ClosedLoop<R, D, P> {
+    /// Makes this loop share `other`'s signal table if the two differ only in their plants
+    /// (`same_but_plant`), so that a robust tuning's samples keep one table, not one each.
+    pub(crate) fn share_signals_with(&mut self, other: &Self) {
+        if self.same_but_plant(other) {
+            self.signals = other.signals.clone();
+        }
+    }
+}
+
+#[cfg(test)]
+impl<R, D, P> ClosedLoop<R, D, P> {
+    /// Whether the two loops share one signal table, and it was built.
+    pub(crate) fn shares_built_signals_with(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.signals.0, &other.signals.0)
+            && self.signals.0.table.get().is_some_and(Option::is_some)
     }
 }
 
