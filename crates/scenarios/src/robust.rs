@@ -1130,29 +1130,31 @@ mod tests {
         assert_eq!(given.sample_order(), [0, 1, 2]);
     }
 
-    #[test]
-    fn the_samples_share_one_signal_table() {
-        let mut scenario = Scenario::paper();
-        scenario.simulation.horizon = 0.5;
-        let controller = ControllerConfig::paper();
-        scenario.controller = ControllerConfig {
-            gains: controller
-                .kind
-                .search_bounds()
-                .iter()
-                .map(|b| b.upper)
-                .collect(),
-            ..controller.clone()
-        };
-        let set = UncertaintySet::new(6, 5)
-            .unwrap()
-            .with_output(Spread::uniform(-0.05, 0.05).unwrap());
-        let settings = TuneSettings {
+    /// The paper's loop, 0.5 s long.
+    fn half_second() -> Scenario {
+        let mut s = Scenario::paper();
+        s.simulation.horizon = 0.5;
+        s
+    }
+
+    /// 6 particles × 4 generations in batches of 3.
+    fn small_swarm() -> TuneSettings {
+        TuneSettings {
             particles: 6,
             generations: 4,
             batch_size: 3,
             ..TuneSettings::default()
-        };
+        }
+    }
+
+    #[test]
+    fn the_samples_share_one_signal_table() {
+        let controller = ControllerConfig::paper();
+        let scenario = with_upper_gains(&half_second(), &controller);
+        let set = UncertaintySet::new(6, 5)
+            .unwrap()
+            .with_output(Spread::uniform(-0.05, 0.05).unwrap());
+        let settings = small_swarm();
         let f = RobustFitness::new(&scenario, &set, Objective::Worst, 1.0, settings.criterion)
             .unwrap()
             .with_sample_order(SampleOrder::WorstFirst);
@@ -1168,11 +1170,7 @@ mod tests {
 
     #[test]
     fn robust_tuning_is_the_same_with_lockstep_batches() {
-        let scenario = {
-            let mut s = Scenario::paper();
-            s.simulation.horizon = 0.5;
-            s
-        };
+        let scenario = half_second();
         let robust = RobustSettings {
             set: UncertaintySet::new(3, 5)
                 .unwrap()
@@ -1180,23 +1178,9 @@ mod tests {
             objective: Objective::Worst,
             weight: 1.0,
         };
-        let settings = TuneSettings {
-            particles: 6,
-            generations: 4,
-            batch_size: 3,
-            ..TuneSettings::default()
-        };
+        let settings = small_swarm();
         let controller = ControllerConfig::paper();
-        let mut upper = scenario.clone();
-        upper.controller = ControllerConfig {
-            gains: controller
-                .kind
-                .search_bounds()
-                .iter()
-                .map(|b| b.upper)
-                .collect(),
-            ..controller.clone()
-        };
+        let upper = with_upper_gains(&scenario, &controller);
         for order in [SampleOrder::Given, SampleOrder::WorstFirst] {
             let batched = tune_robust_with_order(
                 &scenario,

@@ -48,6 +48,13 @@ impl SimulationConfig {
     /// The largest number of control periods a run may have (2³²).
     pub const MAX_PERIODS: f64 = 4_294_967_296.0;
 
+    /// The RK4 step h = Ts/substeps and h/2, as both kernels (and the vector kernel's
+    /// signal table) form the stage times.
+    pub(crate) fn stage_steps(&self) -> (f64, f64) {
+        let h = self.ts / f64::from(self.substeps);
+        (h, 0.5 * h)
+    }
+
     /// Checks the grid and returns the number of control periods N = round(horizon/Ts).
     ///
     /// # Errors

@@ -84,8 +84,7 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
     ) -> Vec<Run> {
         let ts = self.config.ts;
         let substeps = self.config.substeps;
-        let h = ts / f64::from(substeps);
-        let half = 0.5 * h;
+        let (h, half) = self.config.stage_steps();
         let sixth = h / 6.0;
         let plant = &self.plant;
         let x0 = plant.initial_state();

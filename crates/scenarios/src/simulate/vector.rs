@@ -363,7 +363,7 @@ impl<R: Signal, D: Signal, P> ClosedLoop<R, D, P> {
             return None;
         }
         let (ts, substeps) = (self.config.ts, self.config.substeps);
-        let stride = 1 + 3 * substeps as usize;
+        let stride = signals_per_period(substeps);
         self.signals
             .0
             .table
@@ -372,7 +372,7 @@ impl<R: Signal, D: Signal, P> ClosedLoop<R, D, P> {
                 if values > SIGNAL_VALUES {
                     return None;
                 }
-                let (h, half) = stage_steps(ts, substeps);
+                let (h, half) = self.config.stage_steps();
                 let mut table = Vec::with_capacity(values);
                 for k in 0..self.periods {
                     // The times exactly as the kernel forms them.
@@ -410,10 +410,10 @@ impl<R, D, P> ClosedLoop<R, D, P> {
     }
 }
 
-/// The RK4 step h = Ts/substeps and h/2.
-fn stage_steps(ts: f64, substeps: u32) -> (f64, f64) {
-    let h = ts / f64::from(substeps);
-    (h, 0.5 * h)
+/// The signal table's values a period: r(t), then d at the three stage times of each
+/// substep.
+fn signals_per_period(substeps: u32) -> usize {
+    1 + 3 * substeps as usize
 }
 
 impl<R: Signal, D: Signal> ClosedLoop<R, D, TruePlant> {
@@ -720,10 +720,10 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
 ) -> Vec<Run> {
     let ts = cl.config.ts;
     let substeps = cl.config.substeps;
-    let (h, half) = stage_steps(ts, substeps);
+    let (h, half) = cl.config.stage_steps();
     let sixth = h / 6.0;
     let signals = cl.signal_table();
-    let stride = 1 + 3 * substeps as usize;
+    let stride = signals_per_period(substeps);
     // The table is the same for every plant; each lane's coefficients are its own.
     let table = plants.get(0).plant();
     let onsets = &cl.onsets;
