@@ -11,8 +11,8 @@ mod lockstep;
 mod vector;
 
 pub(crate) use vector::{
-    BlockObservation, Blocks, LaneState, VectorLaw, blocks, copy, integration_allowed,
-    lockstep as vector_lockstep, lockstep_plants,
+    BlockObservation, LaneBlock, LaneState, VectorLaw, blocks, copy_block_lane,
+    integration_allowed, lockstep as vector_lockstep, lockstep_plants,
 };
 pub use vector::{InstructionSet, SimdPath};
 

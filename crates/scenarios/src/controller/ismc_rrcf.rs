@@ -4,7 +4,7 @@ use ipmc_plant::{Parameters, Plant};
 use ismc::{AdaptiveBoundaryLayer, FirstOrderIsmc, InputLimits, IsmcGains, OddPower, Switching};
 
 use super::{Action, Controller, Drives, Observation, Registered};
-use crate::simulate::{BlockObservation, Blocks, LaneState, VectorLaw, blocks, copy};
+use crate::simulate::{BlockObservation, LaneBlock, LaneState, VectorLaw, blocks, copy_block_lane};
 use crate::{ControllerConfig, Divergence, GainBound, ScenarioError, SwitchingKind};
 
 /// ISMC-RRCF: the first-order integral sliding mode law of Eqs. (22)–(23) on the RRCF-
@@ -162,22 +162,39 @@ impl VectorLaw for IsmcRrcf {
         if !controllers.iter().all(shared) {
             return None;
         }
-        let of = |f: fn(&Self) -> f64| blocks(controllers.iter().map(f));
+        let of = |f: fn(&Self) -> f64| blocks::<B>(controllers.iter().map(f));
         let adaptive = if adaptive {
             Some(AdaptiveLanes::of(controllers)?)
         } else {
             None
         };
+        let [k, xi, mu, c, delta] = [
+            of(|c| c.law.gains().reaching_gain),
+            of(|c| c.law.gains().switching_gain),
+            of(|c| c.law.gains().terminal_gain),
+            of(|c| c.law.gains().surface_gain),
+            of(|c| c.law.gains().integral_gain),
+        ];
+        let [neg_inv_kappa, lie_g_h, scale, integral] = [
+            of(|c| c.neg_inv_kappa),
+            of(|c| c.lie_g_h),
+            of(|c| c.scale),
+            of(|c| c.integral),
+        ];
         Some(IsmcRrcfLanes {
-            k: of(|c| c.law.gains().reaching_gain),
-            xi: of(|c| c.law.gains().switching_gain),
-            mu: of(|c| c.law.gains().terminal_gain),
-            c: of(|c| c.law.gains().surface_gain),
-            delta: of(|c| c.law.gains().integral_gain),
-            neg_inv_kappa: of(|c| c.neg_inv_kappa),
-            lie_g_h: of(|c| c.lie_g_h),
-            scale: of(|c| c.scale),
-            integral: of(|c| c.integral),
+            blocks: (0..k.len())
+                .map(|b| IsmcRrcfBlock {
+                    k: k[b],
+                    xi: xi[b],
+                    mu: mu[b],
+                    c: c[b],
+                    delta: delta[b],
+                    neg_inv_kappa: neg_inv_kappa[b],
+                    lie_g_h: lie_g_h[b],
+                    scale: scale[b],
+                    integral: integral[b],
+                })
+                .collect(),
             adaptive,
             switching: first.law.switching(),
             power: first.law.power(),
@@ -189,15 +206,7 @@ impl VectorLaw for IsmcRrcf {
 
 /// The lanes of [`IsmcRrcf`]s.
 pub(crate) struct IsmcRrcfLanes<const B: usize> {
-    k: Blocks<B>,
-    xi: Blocks<B>,
-    mu: Blocks<B>,
-    c: Blocks<B>,
-    delta: Blocks<B>,
-    neg_inv_kappa: Blocks<B>,
-    lie_g_h: Blocks<B>,
-    scale: Blocks<B>,
-    integral: Blocks<B>,
+    blocks: Vec<IsmcRrcfBlock<B>>,
     /// The lanes' adaptive boundary layers (then `switching` is unused).
     adaptive: Option<AdaptiveLanes<B>>,
     switching: Switching,
@@ -206,11 +215,42 @@ pub(crate) struct IsmcRrcfLanes<const B: usize> {
     anti_windup: bool,
 }
 
+/// One block of [`IsmcRrcfLanes`]: each lane's gains, cached constants and integral.
+#[derive(Clone, Copy)]
+struct IsmcRrcfBlock<const B: usize> {
+    k: [f64; B],
+    xi: [f64; B],
+    mu: [f64; B],
+    c: [f64; B],
+    delta: [f64; B],
+    neg_inv_kappa: [f64; B],
+    lie_g_h: [f64; B],
+    scale: [f64; B],
+    integral: [f64; B],
+}
+
+impl<const B: usize> LaneBlock<B> for IsmcRrcfBlock<B> {
+    fn rows_mut(&mut self) -> impl IntoIterator<Item = &mut [f64; B]> {
+        [
+            &mut self.k,
+            &mut self.xi,
+            &mut self.mu,
+            &mut self.c,
+            &mut self.delta,
+            &mut self.neg_inv_kappa,
+            &mut self.lie_g_h,
+            &mut self.scale,
+            &mut self.integral,
+        ]
+    }
+}
+
 impl<const B: usize> LaneState<B> for IsmcRrcfLanes<B> {
     #[inline(always)]
     fn control(&mut self, b: usize, obs: &BlockObservation<B>) -> [f64; B] {
-        let (k, xi, mu, c, delta) = (self.k[b], self.xi[b], self.mu[b], self.c[b], self.delta[b]);
-        let integral = self.integral[b];
+        let block = &mut self.blocks[b];
+        let (k, xi, mu, c, delta) = (block.k, block.xi, block.mu, block.c, block.delta);
+        let integral = block.integral;
         // Plain loops, not `core::array::from_fn`: the compiler left some of those calls
         // out of line, compiled for the baseline instruction set, on the loop's critical path.
         let mut e1 = [0.0; B];
@@ -224,7 +264,7 @@ impl<const B: usize> LaneState<B> for IsmcRrcfLanes<B> {
             Some(layers) => layers.saturation(b, &s),
         };
         let power = self.power.apply_lanes(s);
-        let (neg_inv_kappa, scale) = (self.neg_inv_kappa[b], self.scale[b]);
+        let (neg_inv_kappa, scale) = (block.neg_inv_kappa, block.scale);
         let mut u = [0.0; B];
         for i in 0..B {
             let head = c[i] * (obs.state[i] * neg_inv_kappa[i]);
@@ -232,7 +272,7 @@ impl<const B: usize> LaneState<B> for IsmcRrcfLanes<B> {
                 * scale[i];
         }
         let allowed = if self.anti_windup {
-            let lie_g_h = self.lie_g_h[b];
+            let lie_g_h = block.lie_g_h;
             let mut push = [0.0; B];
             for i in 0..B {
                 push[i] = if lie_g_h[i] < 0.0 { e1[i] } else { -e1[i] };
@@ -249,7 +289,7 @@ impl<const B: usize> LaneState<B> for IsmcRrcfLanes<B> {
             let advanced = integral[i] + e1[i] * ts;
             next[i] = if allowed[i] { advanced } else { integral[i] };
         }
-        self.integral[b] = next;
+        block.integral = next;
         if let Some(layers) = &mut self.adaptive {
             layers.advance(b, &allowed);
         }
@@ -260,19 +300,7 @@ impl<const B: usize> LaneState<B> for IsmcRrcfLanes<B> {
         if let Some(layers) = &mut self.adaptive {
             layers.copy_lane(from, to);
         }
-        for v in [
-            &mut self.k,
-            &mut self.xi,
-            &mut self.mu,
-            &mut self.c,
-            &mut self.delta,
-            &mut self.neg_inv_kappa,
-            &mut self.lie_g_h,
-            &mut self.scale,
-            &mut self.integral,
-        ] {
-            copy(v, from, to);
-        }
+        copy_block_lane(&mut self.blocks, from, to);
     }
 }
 
@@ -280,11 +308,29 @@ impl<const B: usize> LaneState<B> for IsmcRrcfLanes<B> {
 /// target ξ/λ and decay e^{−λ·Ts} of its steps (fixed for a run: the drive is ξ and the period
 /// Ts).
 pub(crate) struct AdaptiveLanes<const B: usize> {
-    width: Blocks<B>,
-    min: Blocks<B>,
-    max: Blocks<B>,
-    target: Blocks<B>,
-    decay: Blocks<B>,
+    blocks: Vec<AdaptiveBlock<B>>,
+}
+
+/// One block of [`AdaptiveLanes`].
+#[derive(Clone, Copy)]
+struct AdaptiveBlock<const B: usize> {
+    width: [f64; B],
+    min: [f64; B],
+    max: [f64; B],
+    target: [f64; B],
+    decay: [f64; B],
+}
+
+impl<const B: usize> LaneBlock<B> for AdaptiveBlock<B> {
+    fn rows_mut(&mut self) -> impl IntoIterator<Item = &mut [f64; B]> {
+        [
+            &mut self.width,
+            &mut self.min,
+            &mut self.max,
+            &mut self.target,
+            &mut self.decay,
+        ]
+    }
 }
 
 impl<const B: usize> AdaptiveLanes<B> {
@@ -301,20 +347,32 @@ impl<const B: usize> AdaptiveLanes<B> {
                 Some((layer, constants))
             })
             .collect::<Option<_>>()?;
-        let of = |f: fn(&(AdaptiveBoundaryLayer, [f64; 2])) -> f64| blocks(layers.iter().map(f));
+        let of =
+            |f: fn(&(AdaptiveBoundaryLayer, [f64; 2])) -> f64| blocks::<B>(layers.iter().map(f));
+        let [width, min, max, target, decay] = [
+            of(|(layer, _)| layer.width()),
+            of(|(layer, _)| layer.min()),
+            of(|(layer, _)| layer.max()),
+            of(|(_, [target, _])| *target),
+            of(|(_, [_, decay])| *decay),
+        ];
         Some(Self {
-            width: of(|(layer, _)| layer.width()),
-            min: of(|(layer, _)| layer.min()),
-            max: of(|(layer, _)| layer.max()),
-            target: of(|(_, [target, _])| *target),
-            decay: of(|(_, [_, decay])| *decay),
+            blocks: (0..width.len())
+                .map(|b| AdaptiveBlock {
+                    width: width[b],
+                    min: min[b],
+                    max: max[b],
+                    target: target[b],
+                    decay: decay[b],
+                })
+                .collect(),
         })
     }
 
     /// sat(s/Δ_k) on every lane of block `b`, as [`Switching::apply`].
     #[inline(always)]
     fn saturation(&self, b: usize, s: &[f64; B]) -> [f64; B] {
-        let width = self.width[b];
+        let width = self.blocks[b].width;
         let mut sw = [0.0; B];
         for i in 0..B {
             sw[i] = (s[i] / width[i]).clamp(-1.0, 1.0);
@@ -326,8 +384,9 @@ impl<const B: usize> AdaptiveLanes<B> {
     /// [`AdaptiveBoundaryLayer::advance`].
     #[inline(always)]
     fn advance(&mut self, b: usize, allowed: &[bool; B]) {
-        let (width, min, max) = (self.width[b], self.min[b], self.max[b]);
-        let (target, decay) = (self.target[b], self.decay[b]);
+        let block = &mut self.blocks[b];
+        let (width, min, max) = (block.width, block.min, block.max);
+        let (target, decay) = (block.target, block.decay);
         let mut next = [0.0; B];
         for i in 0..B {
             let stepped = target[i] + (width[i] - target[i]) * decay[i];
@@ -341,19 +400,11 @@ impl<const B: usize> AdaptiveLanes<B> {
             };
             next[i] = if allowed[i] { confined } else { width[i] };
         }
-        self.width[b] = next;
+        block.width = next;
     }
 
     fn copy_lane(&mut self, from: usize, to: usize) {
-        for v in [
-            &mut self.width,
-            &mut self.min,
-            &mut self.max,
-            &mut self.target,
-            &mut self.decay,
-        ] {
-            copy(v, from, to);
-        }
+        copy_block_lane(&mut self.blocks, from, to);
     }
 }
 

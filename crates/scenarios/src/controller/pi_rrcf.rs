@@ -9,7 +9,7 @@ use super::{
     integration_allowed, wrong_count,
 };
 use crate::simulate::{
-    BlockObservation, Blocks, LaneState, VectorLaw, blocks, copy,
+    BlockObservation, LaneBlock, LaneState, VectorLaw, blocks, copy_block_lane,
     integration_allowed as lanes_allowed,
 };
 use crate::{ControllerConfig, Divergence, GainBound, RealizationKind, ScenarioError};
@@ -204,21 +204,36 @@ impl VectorLaw for PiRrcf {
         }) {
             return None;
         }
-        let of = |f: fn(&Self) -> f64| blocks(controllers.iter().map(f));
-        let n_blocks = controllers.len().div_ceil(B).max(1);
-        Some(PiRrcfLanes {
-            kp: of(|c| c.gains.proportional_gain),
-            ki: of(|c| c.gains.integral_gain),
-            a: of(|c| c.model.a()),
-            k_coeff: of(|c| c.model.gain_coefficient()),
-            kappa: of(|c| c.model.kappa()),
-            tau: of(|c| match c.realization {
+        let of = |f: fn(&Self) -> f64| blocks::<B>(controllers.iter().map(f));
+        let [kp, ki, a, k_coeff] = [
+            of(|c| c.gains.proportional_gain),
+            of(|c| c.gains.integral_gain),
+            of(|c| c.model.a()),
+            of(|c| c.model.gain_coefficient()),
+        ];
+        let [kappa, tau, integral, memory] = [
+            of(|c| c.model.kappa()),
+            of(|c| match c.realization {
                 Realization::Model => 1.0,
                 Realization::Measured { tau } => tau,
             }),
-            integral: of(|c| c.integral),
-            memory: of(|c| c.memory),
-            intervals: vec![LaneIntervals::new(); n_blocks],
+            of(|c| c.integral),
+            of(|c| c.memory),
+        ];
+        Some(PiRrcfLanes {
+            blocks: (0..kp.len())
+                .map(|b| PiRrcfBlock {
+                    kp: kp[b],
+                    ki: ki[b],
+                    a: a[b],
+                    k_coeff: k_coeff[b],
+                    kappa: kappa[b],
+                    tau: tau[b],
+                    integral: integral[b],
+                    memory: memory[b],
+                    intervals: LaneIntervals::new(),
+                })
+                .collect(),
             table: first.model,
             model_realization,
             ts: first.ts,
@@ -229,25 +244,46 @@ impl VectorLaw for PiRrcf {
 
 /// The lanes of [`PiRrcf`]s.
 pub(crate) struct PiRrcfLanes<const B: usize> {
-    kp: Blocks<B>,
-    ki: Blocks<B>,
-    /// Each lane's model: a, K's coefficient and κ.
-    a: Blocks<B>,
-    k_coeff: Blocks<B>,
-    kappa: Blocks<B>,
-    /// τ of `Measured` (unused by `Model`).
-    tau: Blocks<B>,
-    integral: Blocks<B>,
-    /// `Model`: v_{k−1}; `Measured`: the filter state g_k.
-    memory: Blocks<B>,
-    /// Per block, the table intervals of the lanes' last v (`Model`).
-    intervals: Vec<LaneIntervals<B>>,
+    blocks: Vec<PiRrcfBlock<B>>,
     /// The table K(v) is read from (the same for every plant).
     table: Plant,
     /// Whether the lanes realize ŷ = N(v) (`Model`) or filter the measurement (`Measured`).
     model_realization: bool,
     ts: f64,
     anti_windup: bool,
+}
+
+/// One block of [`PiRrcfLanes`].
+#[derive(Clone, Copy)]
+struct PiRrcfBlock<const B: usize> {
+    kp: [f64; B],
+    ki: [f64; B],
+    /// Each lane's model: a, K's coefficient and κ.
+    a: [f64; B],
+    k_coeff: [f64; B],
+    kappa: [f64; B],
+    /// τ of `Measured` (unused by `Model`).
+    tau: [f64; B],
+    integral: [f64; B],
+    /// `Model`: v_{k−1}; `Measured`: the filter state g_k.
+    memory: [f64; B],
+    /// The table intervals of the lanes' last v (`Model`).
+    intervals: LaneIntervals<B>,
+}
+
+impl<const B: usize> LaneBlock<B> for PiRrcfBlock<B> {
+    fn rows_mut(&mut self) -> impl IntoIterator<Item = &mut [f64; B]> {
+        [
+            &mut self.kp,
+            &mut self.ki,
+            &mut self.a,
+            &mut self.k_coeff,
+            &mut self.kappa,
+            &mut self.tau,
+            &mut self.integral,
+            &mut self.memory,
+        ]
+    }
 }
 
 impl<const B: usize> PiRrcfLanes<B> {
@@ -260,14 +296,15 @@ impl<const B: usize> PiRrcfLanes<B> {
         obs: &BlockObservation<B>,
         raw: &[f64; B],
     ) -> ([f64; B], [bool; B]) {
-        let (a, k_coeff, memory) = (self.a[b], self.k_coeff[b], self.memory[b]);
+        let block = &mut self.blocks[b];
+        let (a, k_coeff, memory) = (block.a, block.k_coeff, block.memory);
         let mut held = [false; B];
         let mut v = [0.0; B];
         for i in 0..B {
             held[i] = raw[i] < 0.0;
             v[i] = if held[i] { 0.0 } else { raw[i] };
         }
-        let [_, ratio] = self.table.shape_lanes(&v, &mut self.intervals[b]);
+        let [_, ratio] = self.table.shape_lanes(&v, &mut block.intervals);
         let ts = self.ts;
         let mut u = [0.0; B];
         let mut next = [0.0; B];
@@ -283,14 +320,15 @@ impl<const B: usize> PiRrcfLanes<B> {
                 v[i]
             };
         }
-        self.memory[b] = next;
+        block.memory = next;
         (u, held)
     }
 
     /// `Measured`: u_k of every lane of block `b`, advancing the filter.
     #[inline(always)]
     fn measured(&mut self, b: usize, obs: &BlockObservation<B>, raw: &[f64; B]) -> [f64; B] {
-        let (a, kappa, tau, memory) = (self.a[b], self.kappa[b], self.tau[b], self.memory[b]);
+        let block = &mut self.blocks[b];
+        let (a, kappa, tau, memory) = (block.a, block.kappa, block.tau, block.memory);
         let ts = self.ts;
         let mut u = [0.0; B];
         let mut next = [0.0; B];
@@ -300,7 +338,7 @@ impl<const B: usize> PiRrcfLanes<B> {
             next[i] = memory[i] + ts * (y - memory[i]) / tau[i];
             u[i] = (raw[i] + kappa[i] * y_dot) / a[i];
         }
-        self.memory[b] = next;
+        block.memory = next;
         u
     }
 }
@@ -308,7 +346,8 @@ impl<const B: usize> PiRrcfLanes<B> {
 impl<const B: usize> LaneState<B> for PiRrcfLanes<B> {
     #[inline(always)]
     fn control(&mut self, b: usize, obs: &BlockObservation<B>) -> [f64; B] {
-        let (kp, ki, integral) = (self.kp[b], self.ki[b], self.integral[b]);
+        let block = &self.blocks[b];
+        let (kp, ki, integral) = (block.kp, block.ki, block.integral);
         let mut e = [0.0; B];
         let mut raw = [0.0; B];
         for i in 0..B {
@@ -335,26 +374,13 @@ impl<const B: usize> LaneState<B> for PiRrcfLanes<B> {
                 integral[i]
             };
         }
-        self.integral[b] = next;
+        self.blocks[b].integral = next;
         u
     }
 
     fn copy_lane(&mut self, from: usize, to: usize) {
-        for v in [
-            &mut self.kp,
-            &mut self.ki,
-            &mut self.a,
-            &mut self.k_coeff,
-            &mut self.kappa,
-            &mut self.tau,
-            &mut self.integral,
-            &mut self.memory,
-        ] {
-            copy(v, from, to);
-        }
-        if let Some(kept) = self.intervals.get_mut(to / B) {
-            kept.forget(to % B);
-        }
+        copy_block_lane(&mut self.blocks, from, to);
+        self.blocks[to / B].intervals.forget(to % B);
     }
 }
 

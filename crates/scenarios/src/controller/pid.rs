@@ -5,7 +5,7 @@ use super::{
     integration_allowed, wrong_count,
 };
 use crate::simulate::{
-    BlockObservation, Blocks, LaneState, VectorLaw, blocks, copy,
+    BlockObservation, LaneBlock, LaneState, VectorLaw, blocks, copy_block_lane,
     integration_allowed as lanes_allowed,
 };
 use crate::{ControllerConfig, Divergence, GainBound, PlantModel, ScenarioError};
@@ -149,14 +149,26 @@ impl VectorLaw for Pid {
         {
             return None;
         }
-        let of = |f: fn(&Self) -> f64| blocks(controllers.iter().map(f));
+        let of = |f: fn(&Self) -> f64| blocks::<B>(controllers.iter().map(f));
+        let [kp, ki, kd, tau, integral, filter] = [
+            of(|c| c.gains.proportional_gain),
+            of(|c| c.gains.integral_gain),
+            of(|c| c.gains.derivative_gain),
+            of(|c| c.derivative_filter),
+            of(|c| c.integral),
+            of(|c| c.filter),
+        ];
         Some(PidLanes {
-            kp: of(|c| c.gains.proportional_gain),
-            ki: of(|c| c.gains.integral_gain),
-            kd: of(|c| c.gains.derivative_gain),
-            tau: of(|c| c.derivative_filter),
-            integral: of(|c| c.integral),
-            filter: of(|c| c.filter),
+            blocks: (0..kp.len())
+                .map(|b| PidBlock {
+                    kp: kp[b],
+                    ki: ki[b],
+                    kd: kd[b],
+                    tau: tau[b],
+                    integral: integral[b],
+                    filter: filter[b],
+                })
+                .collect(),
             ts: first.ts,
             anti_windup: first.anti_windup,
         })
@@ -165,21 +177,41 @@ impl VectorLaw for Pid {
 
 /// The lanes of [`Pid`]s.
 pub(crate) struct PidLanes<const B: usize> {
-    kp: Blocks<B>,
-    ki: Blocks<B>,
-    kd: Blocks<B>,
-    tau: Blocks<B>,
-    integral: Blocks<B>,
-    filter: Blocks<B>,
+    blocks: Vec<PidBlock<B>>,
     ts: f64,
     anti_windup: bool,
+}
+
+/// One block of [`PidLanes`]: each lane's gains, filter constant and state.
+#[derive(Clone, Copy)]
+struct PidBlock<const B: usize> {
+    kp: [f64; B],
+    ki: [f64; B],
+    kd: [f64; B],
+    tau: [f64; B],
+    integral: [f64; B],
+    filter: [f64; B],
+}
+
+impl<const B: usize> LaneBlock<B> for PidBlock<B> {
+    fn rows_mut(&mut self) -> impl IntoIterator<Item = &mut [f64; B]> {
+        [
+            &mut self.kp,
+            &mut self.ki,
+            &mut self.kd,
+            &mut self.tau,
+            &mut self.integral,
+            &mut self.filter,
+        ]
+    }
 }
 
 impl<const B: usize> LaneState<B> for PidLanes<B> {
     #[inline(always)]
     fn control(&mut self, b: usize, obs: &BlockObservation<B>) -> [f64; B] {
-        let (kp, ki, kd, tau) = (self.kp[b], self.ki[b], self.kd[b], self.tau[b]);
-        let (integral, filter) = (self.integral[b], self.filter[b]);
+        let block = &mut self.blocks[b];
+        let (kp, ki, kd, tau) = (block.kp, block.ki, block.kd, block.tau);
+        let (integral, filter) = (block.integral, block.filter);
         let ts = self.ts;
         // Plain loops, not `core::array::from_fn` (see the ISMC-RRCF lanes).
         let mut e = [0.0; B];
@@ -191,7 +223,7 @@ impl<const B: usize> LaneState<B> for PidLanes<B> {
             u[i] = kp[i] * e[i] + ki[i] * integral[i] + kd[i] * e_dot;
             next_filter[i] = filter[i] + ts * (e[i] - filter[i]) / tau[i];
         }
-        self.filter[b] = next_filter;
+        block.filter = next_filter;
         let allowed = if self.anti_windup {
             lanes_allowed(obs, &u, &e)
         } else {
@@ -203,21 +235,12 @@ impl<const B: usize> LaneState<B> for PidLanes<B> {
                 next[i] = integral[i] + e[i] * ts;
             }
         }
-        self.integral[b] = next;
+        block.integral = next;
         u
     }
 
     fn copy_lane(&mut self, from: usize, to: usize) {
-        for v in [
-            &mut self.kp,
-            &mut self.ki,
-            &mut self.kd,
-            &mut self.tau,
-            &mut self.integral,
-            &mut self.filter,
-        ] {
-            copy(v, from, to);
-        }
+        copy_block_lane(&mut self.blocks, from, to);
     }
 }
 

@@ -596,6 +596,27 @@ pub(crate) fn copy<const B: usize>(v: &mut [[f64; B]], from: usize, to: usize) {
     v[to / B][to % B] = v[from / B][from % B];
 }
 
+/// A block's per-lane values kept together, so that a kernel reaches all of them through one
+/// bounds check and one base address (values in separate vectors each reloaded their vector's
+/// address and length after every store).
+pub(crate) trait LaneBlock<const B: usize>: Copy {
+    /// Every per-lane value of the block.
+    fn rows_mut(&mut self) -> impl IntoIterator<Item = &mut [f64; B]>;
+}
+
+/// Copies lane `from` of `blocks` to lane `to`, every row.
+pub(crate) fn copy_block_lane<const B: usize, T: LaneBlock<B>>(
+    blocks: &mut [T],
+    from: usize,
+    to: usize,
+) {
+    let mut source = blocks[from / B];
+    let target = &mut blocks[to / B];
+    for (source, target) in source.rows_mut().into_iter().zip(target.rows_mut()) {
+        target[to % B] = source[from % B];
+    }
+}
+
 /// Whether integration may go on for each lane: conditional integration
 /// ([`ismc::InputLimits::allows_integration`]) with the push of the update, always where the
 /// limits are not a valid range.
@@ -624,43 +645,47 @@ struct Loop<const B: usize> {
     groups: Vec<usize>,
     /// Live lanes (the first `live` lanes; the rest of the last block are copies of lane 0).
     live: usize,
-    x: Blocks<B>,
-    /// u_{k−1} as applied (0 before the first period).
-    u: Blocks<B>,
-    /// y_k, the true output.
-    y: Blocks<B>,
-    /// The command of this period.
-    command: Blocks<B>,
-    /// K(x_k), shared by the output and the first stage.
-    gain: Blocks<B>,
-    /// The cutoff of each lane (+∞: none).
-    limit: Blocks<B>,
-    /// Each lane's plant: N(x) = n·√G, K(x) = k·√G/G′, a, and the output uncertainty Δ.
-    n_coeff: Blocks<B>,
-    k_coeff: Blocks<B>,
-    a: Blocks<B>,
-    delta: Blocks<B>,
-    e2: Blocks<B>,
-    abs_e: Blocks<B>,
-    t_abs_e: Blocks<B>,
-    t_e2: Blocks<B>,
-    variation: Blocks<B>,
-    peak_u: Blocks<B>,
-    overshoot: Blocks<B>,
+    /// The lanes by blocks of `B`, every value of a block in one place (one bounds check and
+    /// one base address for all of them, where separate vectors each reloaded theirs after
+    /// every store).
+    blocks: Vec<LoopBlock<B>>,
     /// Per disturbance onset, the peak |e| of each lane.
     peaks: Vec<Blocks<B>>,
-    /// Per block, the table intervals its lanes were last evaluated in.
-    intervals: Vec<LaneIntervals<B>>,
 }
 
-impl<const B: usize> Loop<B> {
-    fn blocks(&self) -> usize {
-        self.live.div_ceil(B)
-    }
+/// One block of the loop's lanes.
+#[derive(Clone, Copy)]
+struct LoopBlock<const B: usize> {
+    x: [f64; B],
+    /// u_{k−1} as applied (0 before the first period).
+    u: [f64; B],
+    /// y_k, the true output.
+    y: [f64; B],
+    /// The command of this period.
+    command: [f64; B],
+    /// K(x_k), shared by the output and the first stage.
+    gain: [f64; B],
+    /// The cutoff of each lane (+∞: none).
+    limit: [f64; B],
+    /// Each lane's plant: N(x) = n·√G, K(x) = k·√G/G′, a, and the output uncertainty Δ.
+    n_coeff: [f64; B],
+    k_coeff: [f64; B],
+    a: [f64; B],
+    delta: [f64; B],
+    e2: [f64; B],
+    abs_e: [f64; B],
+    t_abs_e: [f64; B],
+    t_e2: [f64; B],
+    variation: [f64; B],
+    peak_u: [f64; B],
+    overshoot: [f64; B],
+    /// The table intervals its lanes were last evaluated in.
+    intervals: LaneIntervals<B>,
+}
 
-    /// Moves lane `from` to `to` (the plant's and the metrics' part).
-    fn copy_lane(&mut self, from: usize, to: usize) {
-        for v in [
+impl<const B: usize> LaneBlock<B> for LoopBlock<B> {
+    fn rows_mut(&mut self) -> impl IntoIterator<Item = &mut [f64; B]> {
+        [
             &mut self.x,
             &mut self.u,
             &mut self.y,
@@ -678,30 +703,37 @@ impl<const B: usize> Loop<B> {
             &mut self.variation,
             &mut self.peak_u,
             &mut self.overshoot,
-        ] {
-            copy(v, from, to);
-        }
+        ]
+    }
+}
+
+impl<const B: usize> Loop<B> {
+    fn blocks(&self) -> usize {
+        self.live.div_ceil(B)
+    }
+
+    /// Moves lane `from` to `to` (the plant's and the metrics' part).
+    fn copy_lane(&mut self, from: usize, to: usize) {
+        copy_block_lane(&mut self.blocks, from, to);
+        self.blocks[to / B].intervals.forget(to % B);
         for v in &mut self.peaks {
             copy(v, from, to);
-        }
-        if let Some(kept) = self.intervals.get_mut(to / B) {
-            kept.forget(to % B);
         }
     }
 
     /// Lane `j`'s metrics after `periods` periods.
     fn accumulator(&self, j: usize, periods: usize, onsets: &[f64]) -> Accumulator {
-        let at = |v: &Blocks<B>| v[j / B][j % B];
+        let (block, i) = (&self.blocks[j / B], j % B);
         let mut acc = Accumulator::new(onsets);
-        acc.e2 = at(&self.e2);
-        acc.abs_e = at(&self.abs_e);
-        acc.t_abs_e = at(&self.t_abs_e);
-        acc.t_e2 = at(&self.t_e2);
-        acc.variation = at(&self.variation);
-        acc.peak_u = at(&self.peak_u);
-        acc.overshoot = at(&self.overshoot);
+        acc.e2 = block.e2[i];
+        acc.abs_e = block.abs_e[i];
+        acc.t_abs_e = block.t_abs_e[i];
+        acc.t_e2 = block.t_e2[i];
+        acc.variation = block.variation[i];
+        acc.peak_u = block.peak_u[i];
+        acc.overshoot = block.overshoot[i];
         for (peak, v) in acc.peaks.iter_mut().zip(&self.peaks) {
-            peak.peak_error = at(v);
+            peak.peak_error = v[j / B][j % B];
         }
         acc.periods = periods;
         acc
@@ -729,37 +761,47 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
     let onsets = &cl.onsets;
     let zeros = || blocks::<B>((0..n).map(|_| 0.0));
     let per_lane = |f: fn(&TruePlant) -> f64| blocks::<B>((0..n).map(|j| f(plants.get(j))));
+    let n_coeff = per_lane(|p| p.plant().output_coefficient());
+    let k_coeff = per_lane(|p| p.plant().gain_coefficient());
+    let a = per_lane(|p| p.plant().a());
+    let delta = per_lane(TruePlant::output_uncertainty);
+    let limit = blocks::<B>((0..n).map(|j| {
+        cutoffs
+            .get(j)
+            .copied()
+            .flatten()
+            .map_or(f64::INFINITY, |c| c.limit())
+    }));
+    let zero = [0.0; B];
     let mut lp = Loop::<B> {
         slots: (0..n).collect(),
         groups: (0..n)
             .map(|j| plants.groups.get(j).copied().unwrap_or(usize::MAX))
             .collect(),
-        n_coeff: per_lane(|p| p.plant().output_coefficient()),
-        k_coeff: per_lane(|p| p.plant().gain_coefficient()),
-        a: per_lane(|p| p.plant().a()),
-        delta: per_lane(TruePlant::output_uncertainty),
         live: n,
-        x: zeros(),
-        u: zeros(),
-        y: zeros(),
-        command: zeros(),
-        gain: zeros(),
-        limit: blocks::<B>((0..n).map(|j| {
-            cutoffs
-                .get(j)
-                .copied()
-                .flatten()
-                .map_or(f64::INFINITY, |c| c.limit())
-        })),
-        e2: zeros(),
-        abs_e: zeros(),
-        t_abs_e: zeros(),
-        t_e2: zeros(),
-        variation: zeros(),
-        peak_u: zeros(),
-        overshoot: zeros(),
+        blocks: (0..n_coeff.len())
+            .map(|b| LoopBlock {
+                x: zero,
+                u: zero,
+                y: zero,
+                command: zero,
+                gain: zero,
+                limit: limit[b],
+                n_coeff: n_coeff[b],
+                k_coeff: k_coeff[b],
+                a: a[b],
+                delta: delta[b],
+                e2: zero,
+                abs_e: zero,
+                t_abs_e: zero,
+                t_e2: zero,
+                variation: zero,
+                peak_u: zero,
+                overshoot: zero,
+                intervals: LaneIntervals::new(),
+            })
+            .collect(),
         peaks: onsets.iter().map(|_| zeros()).collect(),
-        intervals: vec![LaneIntervals::new(); n.div_ceil(B).max(1)],
     };
     let mut runs: Vec<Option<Run>> = (0..n).map(|_| None).collect();
     // The reference's level and the sign of its last change: shared by all lanes.
@@ -828,9 +870,10 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
         // Outputs and the control law, block by block.
         let mut bad_command = false;
         for b in 0..lp.blocks() {
-            let x = lp.x[b];
-            let [sqrt_g, ratio] = table.shape_lanes(&x, &mut lp.intervals[b]);
-            let (n_coeff, k_coeff, delta) = (lp.n_coeff[b], lp.k_coeff[b], lp.delta[b]);
+            let block = &mut lp.blocks[b];
+            let x = block.x;
+            let [sqrt_g, ratio] = table.shape_lanes(&x, &mut block.intervals);
+            let (n_coeff, k_coeff, delta) = (block.n_coeff, block.k_coeff, block.delta);
             let mut y = [0.0; B];
             let mut gain = [0.0; B];
             for i in 0..B {
@@ -843,10 +886,10 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
                     output + delta[i] * sqrt_g[i]
                 };
             }
-            lp.gain[b] = gain;
-            lp.y[b] = y;
+            block.gain = gain;
+            block.y = y;
             let (measured, lower, upper) = if STAGES {
-                let (lower, upper) = limits(cl, &lp.u[b], ts);
+                let (lower, upper) = limits(cl, &block.u, ts);
                 let mut measured = [0.0; B];
                 for i in 0..B {
                     measured[i] = cl.sensor.measure(y[i], noise);
@@ -868,13 +911,13 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
                 finite &= command[i].is_finite();
             }
             bad_command |= !finite;
-            lp.command[b] = command;
+            block.command = command;
         }
         if bad_command {
             // Rare: a lane whose command is not finite ends before this period counts.
             let mut j = 0;
             while j < lp.live {
-                let command = lp.command[j / B][j % B];
+                let command = lp.blocks[j / B].command[j % B];
                 if command.is_finite() {
                     j += 1;
                 } else {
@@ -889,7 +932,8 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
         }
         // The applied inputs and the period's metrics.
         for b in 0..lp.blocks() {
-            let (y, command, previous) = (lp.y[b], lp.command[b], lp.u[b]);
+            let block = &mut lp.blocks[b];
+            let (y, command, previous) = (block.y, block.command, block.u);
             // lower ≤ upper by the actuator's validation (and u_{k−1} within them).
             let u: [f64; B] = if STAGES {
                 let (lower, upper) = limits(cl, &previous, ts);
@@ -901,11 +945,9 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
             } else {
                 command
             };
-            // Local copies: the blocks live in separate vectors the compiler cannot prove
-            // apart, and with stores through them the loop would not vectorize.
-            let (mut overshoot, mut e2s, mut abs_es) = (lp.overshoot[b], lp.e2[b], lp.abs_e[b]);
-            let (mut t_abs_es, mut t_e2s) = (lp.t_abs_e[b], lp.t_e2[b]);
-            let (mut variation, mut peak_u) = (lp.variation[b], lp.peak_u[b]);
+            let (mut overshoot, mut e2s, mut abs_es) = (block.overshoot, block.e2, block.abs_e);
+            let (mut t_abs_es, mut t_e2s) = (block.t_abs_e, block.t_e2);
+            let (mut variation, mut peak_u) = (block.variation, block.peak_u);
             let mut abs_e_k = [0.0; B];
             for i in 0..B {
                 let e = y[i] - r;
@@ -923,9 +965,10 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
                     variation[i] += (u[i] - previous[i]).abs();
                 }
             }
-            (lp.overshoot[b], lp.e2[b], lp.abs_e[b]) = (overshoot, e2s, abs_es);
-            (lp.t_abs_e[b], lp.t_e2[b]) = (t_abs_es, t_e2s);
-            (lp.variation[b], lp.peak_u[b]) = (variation, peak_u);
+            (block.overshoot, block.e2, block.abs_e) = (overshoot, e2s, abs_es);
+            (block.t_abs_e, block.t_e2) = (t_abs_es, t_e2s);
+            (block.variation, block.peak_u) = (variation, peak_u);
+            block.u = u;
             for (peaks, &onset) in lp.peaks.iter_mut().zip(onsets) {
                 if t >= onset && t <= onset + ONSET_WINDOW {
                     let mut peak = peaks[b];
@@ -935,22 +978,23 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
                     peaks[b] = peak;
                 }
             }
-            lp.u[b] = u;
         }
         // Early abandon: the partial criterion over the cutoff.
         let mut over = false;
         for b in 0..lp.blocks() {
-            let partial = partial_of(&lp, b, criterion);
+            let block = &lp.blocks[b];
+            let partial = partial_of(block, criterion);
             for i in 0..B {
-                over |= partial[i] * ts > lp.limit[b][i];
+                over |= partial[i] * ts > block.limit[i];
             }
         }
         if over {
             let mut ended = Vec::new();
             let mut j = 0;
             while j < lp.live {
-                let partial = partial_of(&lp, j / B, criterion)[j % B] * ts;
-                if partial > lp.limit[j / B][j % B] {
+                let block = &lp.blocks[j / B];
+                let partial = partial_of(block, criterion)[j % B] * ts;
+                if partial > block.limit[j % B] {
                     if lp.groups[j] != usize::MAX {
                         ended.push(lp.groups[j]);
                     }
@@ -967,7 +1011,7 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
             let mut j = 0;
             while !ended.is_empty() && j < lp.live {
                 if ended.contains(&lp.groups[j]) {
-                    let partial = partial_of(&lp, j / B, criterion)[j % B] * ts;
+                    let partial = partial_of(&lp.blocks[j / B], criterion)[j % B] * ts;
                     let outcome = Outcome::Abandoned {
                         t,
                         lower_bound: partial,
@@ -1008,11 +1052,12 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
             // sweep, as the scalar kernel ends it at that stage.
             let mut outside = false;
             for b in 0..lp.blocks() {
-                let (x, u) = (lp.x[b], lp.u[b]);
-                let (k_coeff, a) = (lp.k_coeff[b], lp.a[b]);
-                let kept = &lp.intervals[b];
+                let block = &mut lp.blocks[b];
+                let (x, u) = (block.x, block.u);
+                let (k_coeff, a) = (block.k_coeff, block.a);
+                let kept = &block.intervals;
                 let gain = |s: &[f64; B]| gain_lanes(table, s, kept, &k_coeff);
-                let g1 = if j > 0 { gain(&x) } else { lp.gain[b] };
+                let g1 = if j > 0 { gain(&x) } else { block.gain };
                 let mut k1 = [0.0; B];
                 let mut s1 = [0.0; B];
                 for i in 0..B {
@@ -1053,7 +1098,7 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
                     first_outside(&mut next, &s1, &s2, &s3);
                 }
                 outside |= any;
-                lp.x[b] = next;
+                block.x = next;
             }
             if outside {
                 retire_outside::<B, L>(
@@ -1140,14 +1185,14 @@ fn inside(x: f64) -> bool {
     (0.0..=f64::MAX).contains(&x)
 }
 
-/// The partial sums of `criterion` of block `b`.
+/// The partial sums of `criterion` of a block.
 #[inline(always)]
-fn partial_of<const B: usize>(lp: &Loop<B>, b: usize, criterion: crate::Criterion) -> [f64; B] {
+fn partial_of<const B: usize>(block: &LoopBlock<B>, criterion: crate::Criterion) -> [f64; B] {
     match criterion {
-        crate::Criterion::Ise => lp.e2[b],
-        crate::Criterion::Iae => lp.abs_e[b],
-        crate::Criterion::Itae => lp.t_abs_e[b],
-        crate::Criterion::Itse => lp.t_e2[b],
+        crate::Criterion::Ise => block.e2,
+        crate::Criterion::Iae => block.abs_e,
+        crate::Criterion::Itae => block.t_abs_e,
+        crate::Criterion::Itse => block.t_e2,
     }
 }
 
@@ -1166,7 +1211,7 @@ fn retire_outside<const B: usize, L: VectorLaw>(
 ) {
     let mut j = 0;
     while j < lp.live {
-        let x = lp.x[j / B][j % B];
+        let x = lp.blocks[j / B].x[j % B];
         if inside(x) {
             j += 1;
         } else {
