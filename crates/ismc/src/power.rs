@@ -169,7 +169,13 @@ impl Power {
             let scale = f64::from_bits(((((k >> 9) + 1023) as u64) << 52) | (bits[i] & SIGN_BIT));
             out[i] = (hi + (lo + hi * product)) * scale;
         }
-        if special.contains(&true) {
+        // A fold over every lane, not `contains` (which stops at the first: one test and
+        // branch per lane).
+        let mut any_special = false;
+        for i in 0..B {
+            any_special |= special[i];
+        }
+        if any_special {
             for i in 0..B {
                 if special[i] {
                     out[i] = self.fallback(s[i]);
