@@ -169,11 +169,19 @@ impl Power {
             let scale = f64::from_bits(((((k >> 9) + 1023) as u64) << 52) | (bits[i] & SIGN_BIT));
             out[i] = (hi + (lo + hi * product)) * scale;
         }
-        // A fold over every lane, not `contains` (which stops at the first: one test and
-        // branch per lane).
+        // Four lanes at a time, each four one vector test and branch: `contains` stopped at
+        // the first special lane, so it tested and branched lane by lane, and a fold over all
+        // the lanes packed the flags to bytes first.
         let mut any_special = false;
-        for i in 0..B {
-            any_special |= special[i];
+        for four in special.chunks(4) {
+            let mut any = false;
+            for &flag in four {
+                any |= flag;
+            }
+            if any {
+                any_special = true;
+                break;
+            }
         }
         if any_special {
             for i in 0..B {

@@ -131,11 +131,16 @@ impl<const B: usize> LaneIntervals<B> {
     /// Compared as floats, so that the check stays in vector registers.
     #[inline(always)]
     fn holds(&self, p: &LanePoints<B>) -> bool {
-        let mut same = true;
-        for i in 0..B {
-            same &= p.centre[i] == self.centre[i];
+        for (a, b) in p.centre.chunks(4).zip(self.centre.chunks(4)) {
+            let mut four = true;
+            for i in 0..a.len() {
+                four &= a[i] == b[i];
+            }
+            if !four {
+                return false;
+            }
         }
-        same
+        true
     }
 }
 

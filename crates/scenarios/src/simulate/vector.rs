@@ -906,11 +906,7 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
                 upper,
             };
             let command = law.control(b, &obs);
-            let mut finite = true;
-            for i in 0..B {
-                finite &= command[i].is_finite();
-            }
-            bad_command |= !finite;
+            bad_command |= any_lane::<B>(|i| !command[i].is_finite());
             block.command = command;
         }
         if bad_command {
@@ -984,9 +980,7 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
         for b in 0..lp.blocks() {
             let block = &lp.blocks[b];
             let partial = partial_of(block, criterion);
-            for i in 0..B {
-                over |= partial[i] * ts > block.limit[i];
-            }
+            over |= any_lane::<B>(|i| partial[i] * ts > block.limit[i]);
         }
         if over {
             let mut ended = Vec::new();
@@ -1177,6 +1171,26 @@ fn first_outside<const B: usize>(next: &mut [f64; B], s1: &[f64; B], s2: &[f64; 
             next[i] = s3[i];
         }
     }
+}
+
+/// Whether `test` holds for any lane `i < B`, four lanes (one AVX2 vector) at a time: each
+/// four is one vector test and a branch. A fold over all the lanes packed the flags to bytes
+/// before testing them (a block of 12 is no whole number of 8- or 16-lane vectors), and
+/// `Iterator::any` tested and branched lane by lane.
+#[inline(always)]
+fn any_lane<const B: usize>(test: impl Fn(usize) -> bool) -> bool {
+    let mut i = 0;
+    while i < B {
+        let mut any = false;
+        for j in i..B.min(i + 4) {
+            any |= test(j);
+        }
+        if any {
+            return true;
+        }
+        i += 4;
+    }
+    false
 }
 
 /// Whether x lies in the IPMC's domain: finite and x ≥ 0 ([`TruePlant`]'s `in_domain`).
