@@ -171,7 +171,7 @@ impl InstructionSet {
     /// - With AVX2 (4-wide vectors), the fewest blocks of at most 16 lanes, each of as few
     ///   whole vectors as they need: 4, 8, 12 or 16 lanes (a batch of 10 in one block of 12,
     ///   20 in two of 12). A block's period costs about the same with one live lane as with
-    ///   all, and more with every vector it has: on the AVX2 machine of
+    ///   all, and more with every vector it has: on the Zen 3 EPYC that first wrote
     ///   `docs/PERFORMANCE-AVX2.md`, the paper's tuning (two batches of 10) ran faster in
     ///   blocks of 12 than of 8 (two blocks a batch) or 16.
     /// - The portable build: blocks of 8.
