@@ -10,8 +10,8 @@
 
 mod table;
 
-pub(crate) use table::Table;
 pub use table::{LaneIntervals, TABLE_END};
+pub(crate) use table::{Table, in_table};
 
 /// Below this |x| the Taylor series are used (truncation error at most 2e-13 relative, at the
 /// switch: 1.8e-13 in √G/G′ against 40-digit values).

@@ -298,8 +298,8 @@ impl Plant {
         kept: &mut model::LaneIntervals<B>,
     ) -> [[f64; B]; 2] {
         let (mut sqrt_g, mut ratio, inside) = self.table.lookup_lanes(x, kept);
-        if inside.contains(&false) {
-            [sqrt_g, ratio] = outside_lanes(x, &inside, [sqrt_g, ratio]);
+        if !inside {
+            [sqrt_g, ratio] = outside_lanes(x, [sqrt_g, ratio]);
         }
         [sqrt_g, ratio]
     }
@@ -319,10 +319,8 @@ impl Plant {
         kept: &model::LaneIntervals<B>,
     ) -> [f64; B] {
         let (mut ratio, inside) = self.table.ratio_lanes(x, kept);
-        if let Some(inside) = inside
-            && inside.contains(&false)
-        {
-            [_, ratio] = outside_lanes(x, &inside, [[0.0; B], ratio]);
+        if !inside {
+            [_, ratio] = outside_lanes(x, [[0.0; B], ratio]);
         }
         ratio
     }
@@ -384,11 +382,10 @@ impl Plant {
 #[inline(never)]
 fn outside_lanes<const B: usize>(
     x: &[f64; B],
-    inside: &[bool; B],
     [mut sqrt_g, mut ratio]: [[f64; B]; 2],
 ) -> [[f64; B]; 2] {
     for i in 0..B {
-        if !inside[i] {
+        if !model::in_table(x[i]) {
             (sqrt_g[i], ratio[i]) = model::closed_forms(x[i]);
         }
     }

@@ -62,7 +62,7 @@ impl Table {
     /// NaN.
     #[inline]
     pub(crate) fn lookup(self, x: f64) -> Option<(f64, f64)> {
-        if !(0.0..TABLE_END).contains(&x) {
+        if !in_table(x) {
             return None;
         }
         let s = x * PER_UNIT;
@@ -131,23 +131,54 @@ impl<const B: usize> LaneIntervals<B> {
     /// Compared as floats, so that the check stays in vector registers.
     #[inline(always)]
     fn holds(&self, p: &LanePoints<B>) -> bool {
-        for (a, b) in p.centre.chunks(4).zip(self.centre.chunks(4)) {
-            let mut four = true;
-            for i in 0..a.len() {
-                four &= a[i] == b[i];
-            }
-            if !four {
-                return false;
-            }
-        }
-        true
+        all_equal(&p.centre, &self.centre)
     }
 }
 
-/// Where `B` lanes fall in the table: whether inside, x (0 outside), s = 16·x and the
-/// interval's centre n (t = s − n); s and n are meaningless for a lane outside.
+/// Whether x lies in the table, 0 ≤ x < [`TABLE_END`] (false for NaN).
+#[inline(always)]
+pub(crate) fn in_table(x: f64) -> bool {
+    (0.0..TABLE_END).contains(&x)
+}
+
+/// Whether every lane's x lies in the table, four lanes (one AVX2 vector) at a time with an
+/// exit at the first four with a lane outside (each four one vector test and a branch).
+/// Flags kept lane by lane in a `[bool; 8]` were slower: the compiler built them bit by bit
+/// in a general register.
+#[inline(always)]
+fn all_in_table<const B: usize>(x: &[f64; B]) -> bool {
+    for four in x.chunks(4) {
+        let mut all = true;
+        for &x in four {
+            all &= in_table(x);
+        }
+        if !all {
+            return false;
+        }
+    }
+    true
+}
+
+/// Whether a and b are equal lane by lane, four lanes at a time as in [`all_in_table`]. A fold
+/// over a block of 12 lanes packed the flags to bytes first, and a closure-generic form of
+/// these two compiled slower for blocks of 12.
+#[inline(always)]
+fn all_equal<const B: usize>(a: &[f64; B], b: &[f64; B]) -> bool {
+    for (a, b) in a.chunks(4).zip(b.chunks(4)) {
+        let mut all = true;
+        for i in 0..a.len() {
+            all &= a[i] == b[i];
+        }
+        if !all {
+            return false;
+        }
+    }
+    true
+}
+
+/// Where `B` lanes fall in the table: x (0 outside), s = 16·x and the interval's centre n
+/// (t = s − n); s and n are meaningless for a lane outside.
 struct LanePoints<const B: usize> {
-    inside: [bool; B],
     x: [f64; B],
     s: [f64; B],
     centre: [f64; B],
@@ -159,8 +190,9 @@ struct LanePoints<const B: usize> {
 )]
 impl Table {
     /// [`Table::lookup`] of `B` lanes at once, for the simulator's vector kernel: per lane
-    /// √G(x) and √G(x)/G′(x), bit-identical to `lookup`, and whether x was inside the table
-    /// (a lane outside gets the values of x = 0; the caller uses the closed forms there).
+    /// √G(x) and √G(x)/G′(x), bit-identical to `lookup`, and whether every lane's x was inside
+    /// the table (a lane outside, [`in_table`] false, gets the values of x = 0; the caller
+    /// uses the closed forms there).
     ///
     /// Each step is the scalar step on every lane (no fused multiply-add, the same order), so
     /// the compiler can vectorize the arithmetic; the coefficients are gathered. t = s − n
@@ -171,8 +203,10 @@ impl Table {
         self,
         x: &[f64; B],
         kept: &mut LaneIntervals<B>,
-    ) -> ([f64; B], [f64; B], [bool; B]) {
+    ) -> ([f64; B], [f64; B], bool) {
         let points = Self::points(x);
+        // p.x = x exactly for the lanes inside the table (0 for the others, where x ≠ 0).
+        let inside = all_equal(&points.x, x);
         if !kept.holds(&points) {
             kept.c = [self.gather(&points, 0), self.gather(&points, 1)];
             kept.centre = points.centre;
@@ -193,26 +227,26 @@ impl Table {
             sqrt_g[i] = points.x[i] * estrin_at(&kept.c[0], i, t[i]);
             ratio[i] = estrin_at(&kept.c[1], i, t[i]);
         }
-        (sqrt_g, ratio, points.inside)
+        (sqrt_g, ratio, inside)
     }
 
-    /// The second half of [`Table::lookup_lanes`] only: √G(x)/G′(x) per lane, and whether x
-    /// was inside the table (`None`: every lane was); the coefficients from `kept` if every
-    /// lane is in its kept interval, else gathered (half of them, and `kept` unchanged).
-    /// Lanes that hold kept intervals inside the table are inside it, unchecked.
+    /// The second half of [`Table::lookup_lanes`] only: √G(x)/G′(x) per lane, and whether
+    /// every lane's x was inside the table; the coefficients from `kept` if every lane is in
+    /// its kept interval, else gathered (half of them, and `kept` unchanged). Lanes that hold
+    /// kept intervals inside the table are inside it, unchecked.
     #[inline(always)]
     pub(crate) fn ratio_lanes<const B: usize>(
         self,
         x: &[f64; B],
         kept: &LaneIntervals<B>,
-    ) -> ([f64; B], Option<[bool; B]>) {
+    ) -> ([f64; B], bool) {
         let points = Self::points(x);
         if kept.holds(&points) {
             let ratio = estrin(&kept.c[1], &local(&points.s, &kept.centre));
-            (ratio, (!kept.interior).then_some(points.inside))
+            (ratio, kept.interior || all_in_table(x))
         } else {
             let ratio = estrin(&self.gather(&points, 1), &local(&points.s, &points.centre));
-            (ratio, Some(points.inside))
+            (ratio, all_in_table(x))
         }
     }
 
@@ -220,14 +254,12 @@ impl Table {
     #[inline(always)]
     fn points<const B: usize>(x: &[f64; B]) -> LanePoints<B> {
         let mut p = LanePoints {
-            inside: [false; B],
             x: [0.0; B],
             s: [0.0; B],
             centre: [0.0; B],
         };
         for i in 0..B {
-            p.inside[i] = (0.0..TABLE_END).contains(&x[i]);
-            p.x[i] = if p.inside[i] { x[i] } else { 0.0 };
+            p.x[i] = if in_table(x[i]) { x[i] } else { 0.0 };
             // From x itself, not from the selected value, so that t does not wait for the
             // test: a lane outside gets a meaningless s and n (any float, NaN included, and
             // `gather` clamps the index), and its values are replaced by the caller.
@@ -528,18 +560,18 @@ mod tests {
             let (fresh, fresh_inside) = table.ratio_lanes(&x, &kept);
             assert_eq!(stale.map(f64::to_bits), ratio.map(f64::to_bits));
             assert_eq!(fresh.map(f64::to_bits), ratio.map(f64::to_bits));
-            assert_eq!(stale_inside.unwrap_or([true; 4]), inside);
-            assert_eq!(fresh_inside.unwrap_or([true; 4]), inside);
+            let every = x.iter().all(|&x| table.lookup(x).is_some());
+            assert_eq!((inside, stale_inside, fresh_inside), (every, every, every));
             for i in 0..4 {
                 match table.lookup(x[i]) {
                     Some((g1, r1)) => {
-                        assert!(inside[i], "x = {}", x[i]);
+                        assert!(in_table(x[i]), "x = {}", x[i]);
                         assert_eq!(
                             (g[i].to_bits(), ratio[i].to_bits()),
                             (g1.to_bits(), r1.to_bits())
                         );
                     }
-                    None => assert!(!inside[i], "x = {}", x[i]),
+                    None => assert!(!in_table(x[i]), "x = {}", x[i]),
                 }
             }
         }
@@ -591,7 +623,8 @@ mod tests {
     #[test]
     fn ratios_in_kept_intervals_inside_the_table_skip_the_check_and_only_those() {
         // Centres 1 … 255 are inside [0, 16) however x lies in them; centre 0 holds x < 0 and
-        // centre 256 x ≥ 16 too (16·x = 0.5 and 255.5 round to the even 0 and 256).
+        // centre 256 x ≥ 16 too (16·x = 0.5 and 255.5 round to the even 0 and 256), so a
+        // kept interval there must not skip the check.
         let table = Table::get();
         let below = |v: f64| f64::from_bits(v.to_bits() - 1);
         let above = |v: f64| f64::from_bits(v.to_bits() + 1);
@@ -604,19 +637,16 @@ mod tests {
             [3.0, 7.5, below(16.0), 9.0],
             [3.0, 7.5, 16.0, 9.0],
         ] {
-            let kept_before = LaneIntervals::new();
-            let (_, gathered) = table.ratio_lanes(&x, &kept_before);
-            assert!(gathered.is_some(), "{x:?}: gathered, so checked");
+            let every = x.iter().all(|&x| table.lookup(x).is_some());
+            let (_, gathered) = table.ratio_lanes(&x, &LaneIntervals::new());
+            assert_eq!(gathered, every, "{x:?}: gathered");
             let mut kept = LaneIntervals::new();
             let (g, ratio, inside) = table.lookup_lanes(&x, &mut kept);
+            assert_eq!(kept.interior, x == interior, "{x:?}");
             let (fresh, fresh_inside) = table.ratio_lanes(&x, &kept);
-            assert_eq!(fresh_inside.is_none(), x == interior, "{x:?}");
+            assert_eq!((inside, fresh_inside), (every, every), "{x:?}");
             for i in 0..4 {
-                let expected = table.lookup(x[i]);
-                assert_eq!(inside[i], expected.is_some(), "x = {}", x[i]);
-                let fresh_in = fresh_inside.is_none_or(|inside| inside[i]);
-                assert_eq!(fresh_in, expected.is_some(), "x = {}", x[i]);
-                if let Some((g1, r1)) = expected {
+                if let Some((g1, r1)) = table.lookup(x[i]) {
                     assert_eq!(g[i].to_bits(), g1.to_bits(), "x = {}", x[i]);
                     assert_eq!(ratio[i].to_bits(), r1.to_bits(), "x = {}", x[i]);
                     assert_eq!(fresh[i].to_bits(), r1.to_bits(), "x = {}", x[i]);
