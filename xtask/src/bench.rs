@@ -1266,8 +1266,15 @@ with an exit at the first four that decide (a fold over a block of 12 had packed
 bytes first, and `contains` had tested and branched lane by lane): 695.7M → 603.8M \
 instructions for seven 50-s runs at 10 lanes (commits 4c34505 and bfccf52); the struct \
 blocks alone took the Zen 3 from 15.6–17.0 to 13.5–13.6 ns per lane-period at 64 lanes and \
-the paper's tuning from 1.89–1.97 to 1.79–1.85 s (interleaved runs in commit 4c34505). Tried and dropped later: the same four-lane reduction for \
-the RK4 stages' domain count (more instructions) and the plant's inside flags (0.1 % fewer); \
+the paper's tuning from 1.89–1.97 to 1.79–1.85 s (interleaved runs in commit 4c34505). Then \
+the table's lane lookups report one all-inside flag rather than a `[bool; B]` (for blocks of \
+8, the portable build's and AVX2's for batches of 5 to 8, the compiler had built the flags \
+bit by bit in a general register): on the Zen 2, 8 lanes 145–151 → 132–145 ns per period with \
+AVX2 and 321 → 293 on the portable build, and the paper's tuning 2.36–2.65 → 2.26–2.30 s \
+(interleaved runs in commit a28c633; the same bits). Tried and dropped later: the table's four-lane \
+reductions as one closure-generic helper (slower at 10 lanes); the same reduction for the RK4 \
+stages' domain count (more instructions) and for the per-lane inside flags before they became \
+one flag (0.1 % fewer); \
 the kept-interval check as a sum of the centres' differences (more); blocks of 4 for a batch \
 of 10 (the paper's tuning about 3.0 s against 2.0); the swarm's ChaCha blocks in two halves \
 of eight, one register per row (8 % more instructions: AVX2 rotates by 12 and 7 in three \
