@@ -144,7 +144,9 @@ pub(crate) fn in_table(x: f64) -> bool {
 /// Whether every lane's x lies in the table, four lanes (one AVX2 vector) at a time with an
 /// exit at the first four with a lane outside (each four one vector test and a branch).
 /// Flags kept lane by lane in a `[bool; 8]` were slower: the compiler built them bit by bit
-/// in a general register.
+/// in a general register. [`Table::ratio_lanes`] tests x itself, not `p.x = x` as
+/// [`Table::lookup_lanes`] does with [`all_equal`]: that took 3 % more instructions at 10
+/// lanes.
 #[inline(always)]
 fn all_in_table<const B: usize>(x: &[f64; B]) -> bool {
     for four in x.chunks(4) {
