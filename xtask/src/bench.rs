@@ -69,6 +69,10 @@ const SCALING_ROUNDS: usize = 5;
 /// Rounds of the ns-per-period measurement (about 10 ms each); the fastest is reported.
 const NS_ROUNDS: usize = 25;
 
+/// A change of the speed probe between the start and the end of the run ([`speed_probe`])
+/// beyond which the document warns that the machine's speed changed during the run.
+const PROBE_TOLERANCE: f64 = 0.1;
+
 /// Generations of the every-controller tuning table (the budget `docs/CONTROLLERS.md` uses).
 const CONTROLLER_GENERATIONS: usize = 60;
 
@@ -218,6 +222,22 @@ fn ns_per_period_lanes<C: scenarios::Controller + Clone>(
     start.elapsed().as_secs_f64() * 1e9 / periods
 }
 
+/// The machine's speed now: the floor loop ([`Hold`], [`LANES`] lanes, this thread), the
+/// fastest of [`NS_ROUNDS`], in ns per period. The run measures it at its start and at its
+/// end: the same work both times, so a machine that slowed down or sped up during the run
+/// (another tenant of the host, a clock that changed) shows as a difference, which the load
+/// average of this machine's own processes does not show.
+fn speed_probe(closed_loop: &ClosedLoop<Waveform, Waveform>) -> f64 {
+    (0..NS_ROUNDS)
+        .map(|_| ns_per_period(closed_loop, &Hold(0.1)))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The speed probe's relative change from `start` to `end` ([`speed_probe`]).
+fn probe_change([start, end]: [f64; 2]) -> f64 {
+    end / start - 1.0
+}
+
 /// One row of a scaling table: wall time and CPU-normalized ns per simulated period.
 struct Row {
     label: String,
@@ -340,6 +360,11 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
     let threads = cores.clamp(1, 2);
     let load_before = load_average();
     let paper = TuneSettings::default();
+    let closed_loop = scenario
+        .closed_loop()
+        .map_err(|e| Error::run("paper scenario", e))?;
+    progress("speed probe (the floor loop) ...");
+    let probe_start = speed_probe(&closed_loop);
 
     // Interleaved rounds, the fastest of each kept: another process on the machine slows
     // whichever run it meets, and the two kinds of run meet it alike.
@@ -412,9 +437,6 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
         .saturating_sub(two.simulated_periods);
 
     progress("ns per control period (lockstep of 5, one thread) ...");
-    let closed_loop = scenario
-        .closed_loop()
-        .map_err(|e| Error::run("paper scenario", e))?;
     let model = scenario.model().map_err(|e| Error::run("paper model", e))?;
     let configs = [
         ControllerConfig::new(ControllerKind::IsmcRrcf, one.gains.clone()),
@@ -595,6 +617,8 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             1,
         )?);
     }
+    progress("speed probe (the floor loop) ...");
+    let probe = [probe_start, speed_probe(&closed_loop)];
     let load_after = load_average();
 
     let speedup = one.wall_seconds / two.wall_seconds;
@@ -602,9 +626,12 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
     let verdict = |ok: bool| if ok { "met" } else { "missed" };
     let mut lines = vec![
         format!(
-            "machine: {cores} logical cores; load average {} before, {} after",
+            "machine: {cores} logical cores; load average {} before, {} after; speed probe {:.1} ns/period at the start, {:.1} at the end ({:+.1} %)",
             load_before.as_deref().unwrap_or("?"),
-            load_after.as_deref().unwrap_or("?")
+            load_after.as_deref().unwrap_or("?"),
+            probe[0],
+            probe[1],
+            100.0 * probe_change(probe)
         ),
         format!(
             "full tuning (ISMC-RRCF, 20 × 200 = {} simulations of 50 s): {:.2} s on 1 thread{}, {:.2} s on {threads} threads{} [target ≤ 5 s: {}]",
@@ -759,6 +786,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             cpu: cpu_name(),
             load_before,
             load_after,
+            probe,
             one: &one_timed,
             two: &two_timed,
             balance,
@@ -802,6 +830,8 @@ struct Document<'a> {
     cpu: Option<String>,
     load_before: Option<String>,
     load_after: Option<String>,
+    /// [`speed_probe`] at the start and at the end of the run.
+    probe: [f64; 2],
     one: &'a Timed,
     two: &'a Timed,
     balance: Balance,
@@ -877,6 +907,27 @@ fn document(d: &Document<'_>) -> String {
         d.cpu.as_deref().unwrap_or("CPU unknown"),
         d.load_before.as_deref().unwrap_or("unknown"),
         d.load_after.as_deref().unwrap_or("unknown"),
+    );
+    let change = probe_change(d.probe);
+    let _ = writeln!(
+        s,
+        "Speed probe: the floor loop ({LANES} lanes on one thread, the fastest of {NS_ROUNDS}) ran \
+         {:.1} ns per period at the start of the run and {:.1} at its end ({:+.1} %). The load \
+         average counts only this machine's processes; a virtual machine also shares its host, \
+         whose other tenants can slow it for minutes at a time. Compare two of these files by \
+         their probes before reading a difference in their figures as a change of the code.{}\n",
+        d.probe[0],
+        d.probe[1],
+        100.0 * change,
+        if change.abs() > PROBE_TOLERANCE {
+            format!(
+                " **The machine's speed changed by more than {:.0} % during this run**: \
+                 figures measured early in it and late in it are not comparable.",
+                100.0 * PROBE_TOLERANCE
+            )
+        } else {
+            String::new()
+        }
     );
     let best_vector_ns = d
         .kernel_ns
