@@ -1459,7 +1459,10 @@ workers): Rastrigin-30 on two threads 6.9 → 6.0 ms in throwaway runs, sphere-3
 serial (parallel it takes 3.3 ms against 2.0). A generation after one in the pool comes back \
 to the calling thread only below three quarters of the threshold: Rastrigin-30's 14 µs had \
 sent about a fifth of its generations back and forth (7.2 → 6.5 ms on two threads, best of 4 \
-interleaved throwaway runs on a busy machine, where `Parallel` took 6.0).\n\
+interleaved throwaway runs on a busy machine, where `Parallel` took 6.0). Later a generation \
+in the pool is timed only every eighth generation as well: reading the clock around each of \
+Rastrigin-30's 8 batches had left `Auto` 0.19-0.49 ms behind `Parallel` (5.4-7.9 ms) on two \
+threads of a Zen 2, and -0.02-0.14 ms behind after (interleaved throwaway runs; the same bits).\n\
 - **The update in blocks** (`crates/pso/src/solver.rs`, `update_dims`): Eqs. (11)-(12) by \
 blocks of 8 dimensions as arrays, the last partial block taken from the block that ends the \
 particle, so a 30-dimension particle runs as vector code throughout (the compiler had run \

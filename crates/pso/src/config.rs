@@ -105,9 +105,9 @@ pub enum Boundary {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum Parallelism {
-    /// Decide every generation from the measured cost of the previous one (the default).
+    /// Decide every generation from the measured cost of an earlier one (the default).
     ///
-    /// The solver times each generation's batches and adds up their durations, the cost of the
+    /// The solver times a generation's batches and adds up their durations, the cost of the
     /// generation on one thread. While that cost is below the threshold, or the pool has one
     /// thread, the next generation runs serially on the calling thread, without any rayon
     /// call; above it, the batches go to the pool as with [`Parallelism::Parallel`]. The
@@ -115,16 +115,23 @@ pub enum Parallelism {
     /// worker of the pool, whose hand-off is cheap, and [`Parallelism::AUTO_THRESHOLD`]
     /// (50 µs) from any other thread. After a generation that went to the pool, the next one
     /// comes back to the calling thread only below three quarters of the threshold, so that a
-    /// cost near it does not switch the path every few generations. With no measurement yet (generation 0, or the first
-    /// generation after a checkpoint is deserialized), the first batch runs alone on the calling
-    /// thread and its duration times the number of batches estimates the generation's cost.
+    /// cost near it does not switch the path every few generations. With no measurement yet
+    /// (generation 0, or the first generation after a checkpoint is deserialized), the first
+    /// batch runs alone on the calling thread and its duration times the number of batches
+    /// estimates the generation's cost.
     ///
-    /// A generation measured below half of [`Parallelism::AUTO_THRESHOLD_IN_POOL`] is so cheap
-    /// that reading the clock costs a few per cent of it; the generations after it are timed
-    /// only every eighth generation (0, 8, 16, …) until one measures above that, so a fitness
-    /// that turns costly goes to the pool at most 8 generations late. On the calling thread,
-    /// the update of Eqs. (11)–(12) runs for the whole swarm at once, and the fitness still
-    /// gets the configured batches.
+    /// Two kinds of generation are timed only every eighth generation (0, 8, 16, …), their
+    /// cost taken in between as the last one measured:
+    /// - one measured below half of [`Parallelism::AUTO_THRESHOLD_IN_POOL`], so cheap that
+    ///   reading the clock costs a few per cent of it, so a fitness that turns costly goes to
+    ///   the pool at most 8 generations late;
+    /// - one that went to the pool, whose batches each read the clock twice (that had made
+    ///   Rastrigin-30 on two threads about 5 % slower under `Auto` than under `Parallel`: the
+    ///   function table of `cargo xtask bench`), so a fitness that turns cheap comes back at
+    ///   most 8 generations late.
+    ///
+    /// On the calling thread, the update of Eqs. (11)–(12) runs for the whole swarm at once,
+    /// and the fitness still gets the configured batches.
     #[default]
     Auto,
     /// Every batch on the calling thread, one after another; rayon is never called.

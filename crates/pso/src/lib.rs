@@ -80,8 +80,9 @@
 //! serially, without any rayon call, while a generation costs less than a threshold on one
 //! thread or the pool has a single thread, and in parallel above it: 12 µs
 //! ([`Parallelism::AUTO_THRESHOLD_IN_POOL`]) when the solver runs on a worker of the pool,
-//! 50 µs ([`Parallelism::AUTO_THRESHOLD`]) from any other thread. A generation far below them
-//! is re-timed every eighth generation only, as reading the clock costs a few per cent of it. On the calling thread
+//! 50 µs ([`Parallelism::AUTO_THRESHOLD`]) from any other thread. A generation far below them,
+//! or one in the pool, is re-timed every eighth generation only, as reading the clock costs a
+//! few per cent of it. On the calling thread
 //! the update runs for the whole swarm in one call, the evaluation still batch by batch. Handing a generation to the pool costs about a microsecond from a
 //! worker of the pool and tens of microseconds from a thread outside it (the workers must be
 //! woken); for a cheap fitness (a 30-dimensional sphere, say) that can exceed the generation

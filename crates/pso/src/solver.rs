@@ -374,7 +374,9 @@ impl<'a, E: Send> Lanes<'a, E> {
     /// went to the pool, and the cost of this generation on one thread (the sum of its
     /// batches' durations). A generation costing less than half of the lower threshold is
     /// timed only when `retime` (every [`AUTO_RETIME`]-th generation): the clock's two reads
-    /// would otherwise cost a few per cent of it; in between, its cost is taken as `last`.
+    /// would otherwise cost a few per cent of it; in between, its cost is taken as `last`. So is
+    /// a generation after one that went to the pool while the cost that sent it there still
+    /// holds ([`worth_parallel`]): it goes to the pool again, untimed, unless `retime`.
     fn auto<U: UpdateWork + Sync, V: Fn(Lane<'_, E>) + Sync>(
         self,
         last: Option<(Duration, bool)>,
@@ -385,6 +387,12 @@ impl<'a, E: Send> Lanes<'a, E> {
             Some((cost, _)) if !retime && cost < Parallelism::AUTO_THRESHOLD_IN_POOL / 2 => {
                 self.serial(work);
                 return (false, cost);
+            }
+            // The pool again, untimed: reading the clock around every batch costs a few per
+            // cent of a generation near the threshold.
+            Some((cost, true)) if !retime && worth_parallel(cost, true) => {
+                self.parallel(&|lane: Lane<'_, E>| work.batch(lane));
+                return (true, cost);
             }
             Some((cost, was_parallel)) => (Duration::ZERO, self, cost, was_parallel),
             None => {

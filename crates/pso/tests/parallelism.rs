@@ -325,6 +325,33 @@ fn auto_follows_a_fitness_that_turns_costly_within_eight_generations() {
 }
 
 #[test]
+fn auto_in_the_pool_times_every_eighth_generation_and_comes_back_when_cheap() {
+    // 4 particles: generations 0–9 cost at least 800 µs, the later ones next to nothing.
+    let config = Config::builder(vec![(-5.12, 5.12); 3])
+        .swarm_size(4)
+        .max_generations(40)
+        .seed(3)
+        .build()
+        .unwrap();
+    let spin = Duration::from_micros(200);
+    let fitness = || TwoPhase::new(4 * 10, spin, Duration::ZERO);
+    let auto = run(&config, Parallelism::Auto, 2, &fitness());
+    // Generation 0 is one batch, timed on the calling thread. In the pool, a generation is
+    // timed only every eighth one: 8 measures a costly generation, so 9–16 go to the pool
+    // whatever they cost, and 16 is the first cheap one measured.
+    assert!(
+        auto.parallel[1..=16].iter().all(|p| *p),
+        "{:?}",
+        auto.parallel
+    );
+    // Then the calling thread. (Each of the timed cheap generations 16, 24, 32 and 40 would
+    // have to be stretched past the threshold by the machine to keep it in the pool.)
+    assert!(auto.parallel[17..].contains(&false), "{:?}", auto.parallel);
+    let serial = run(&config, Parallelism::Serial, 1, &fitness());
+    assert_same(&serial, &auto, "auto against serial");
+}
+
+#[test]
 fn inside_the_pool_auto_goes_parallel_above_the_lower_threshold() {
     // 4 particles of at least 5 µs: a generation costs at least 20 µs, above the 12 µs of a
     // solver on a worker of the pool (as `run` installs it), below the 50 µs from outside.
