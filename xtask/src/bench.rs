@@ -238,6 +238,12 @@ fn probe_change([start, end]: [f64; 2]) -> f64 {
     end / start - 1.0
 }
 
+/// `change` in per cent, rounded to a tenth, with no sign left on a zero (a change a hair
+/// below 0 printed as "-0.0").
+fn percent(change: f64) -> f64 {
+    (1000.0 * change).round() / 10.0 + 0.0
+}
+
 /// One row of a scaling table: wall time and CPU-normalized ns per simulated period.
 struct Row {
     label: String,
@@ -631,7 +637,7 @@ pub fn run(args: &BenchArgs, progress: &mut dyn FnMut(&str)) -> Result<BenchRepo
             load_after.as_deref().unwrap_or("?"),
             probe[0],
             probe[1],
-            100.0 * probe_change(probe)
+            percent(probe_change(probe))
         ),
         format!(
             "full tuning (ISMC-RRCF, 20 × 200 = {} simulations of 50 s): {:.2} s on 1 thread{}, {:.2} s on {threads} threads{} [target ≤ 5 s: {}]",
@@ -918,7 +924,7 @@ fn document(d: &Document<'_>) -> String {
          their probes before reading a difference in their figures as a change of the code.{}\n",
         d.probe[0],
         d.probe[1],
-        100.0 * change,
+        percent(change),
         if change.abs() > PROBE_TOLERANCE {
             format!(
                 " **The machine's speed changed by more than {:.0} % during this run**: \
@@ -1512,3 +1518,17 @@ two-thread wall time depends on how evenly the batches of \
 a generation split (the balance bound above) and on other processes: a process that holds one \
 core for part of the run stalls every generation's second half, which is why the full \
 tunings are run in interleaved rounds and the fastest is kept.\n";
+
+#[cfg(test)]
+mod tests {
+    use super::{percent, probe_change};
+
+    #[test]
+    fn a_probe_change_prints_in_tenths_of_a_per_cent_without_a_signed_zero() {
+        let show = |probe: [f64; 2]| format!("{:+.1}", percent(probe_change(probe)));
+        assert_eq!(show([40.1, 40.09]), "+0.0");
+        assert_eq!(show([40.1, 40.1]), "+0.0");
+        assert_eq!(show([40.0, 40.6]), "+1.5");
+        assert_eq!(show([40.0, 35.0]), "-12.5");
+    }
+}
