@@ -13,11 +13,11 @@ use std::sync::Arc;
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use crate::solver::{StallMemory, better, violation};
+use crate::solver::{Ranking, StallMemory};
 use crate::stream::Stream;
 use crate::{
-    Boundary, Config, ConfigBuilder, Inertia, InertiaSchedule, Parallelism, PsoError, State,
-    StopReason,
+    Boundary, Config, ConfigBuilder, EpsilonLevel, Inertia, InertiaSchedule, Parallelism, PsoError,
+    State, StopReason,
 };
 
 /// The version of the state format; bumped on any change of [`StateData`].
@@ -79,6 +79,16 @@ struct StallData {
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
+struct EpsilonData {
+    theta: u64,
+    exponent: u64,
+    fraction: u64,
+}
+
+/// The constraint settings, each written only when it is not the default, so a configuration
+/// without them serializes as before they existed and older data still loads.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct ConfigData {
     lower: Vec<u64>,
     upper: Vec<u64>,
@@ -99,6 +109,22 @@ struct ConfigData {
     early_abandon: bool,
     target_fitness: Option<u64>,
     stall: Option<StallData>,
+    #[serde(default, skip_serializing_if = "is_false")]
+    violation_scaling: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    epsilon_level: Option<EpsilonData>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    equality_tolerance: Option<u64>,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    polish: usize,
+}
+
+fn is_false(value: &bool) -> bool {
+    !*value
+}
+
+fn is_zero(value: &usize) -> bool {
+    *value == 0
 }
 
 /// Whether `parallelism` is the default, left out of the serialized configuration.
@@ -144,6 +170,16 @@ impl From<&Config> for ConfigData {
                 generations: s.generations,
                 tolerance: s.tolerance.to_bits(),
             }),
+            violation_scaling: c.violation_scaling,
+            epsilon_level: c.epsilon.map(|e| EpsilonData {
+                theta: e.theta.to_bits(),
+                exponent: e.exponent.to_bits(),
+                fraction: e.fraction.to_bits(),
+            }),
+            equality_tolerance: (c.equality_tolerance.to_bits()
+                != Config::EQUALITY_TOLERANCE.to_bits())
+            .then_some(c.equality_tolerance.to_bits()),
+            polish: c.polish,
         }
     }
 }
@@ -198,7 +234,20 @@ impl TryFrom<ConfigData> for Config {
         if let Some(stall) = d.stall {
             builder = builder.stall(stall.generations, f64::from_bits(stall.tolerance));
         }
-        builder.build()
+        if let Some(e) = d.epsilon_level {
+            builder = builder.epsilon_level(EpsilonLevel {
+                theta: f64::from_bits(e.theta),
+                exponent: f64::from_bits(e.exponent),
+                fraction: f64::from_bits(e.fraction),
+            });
+        }
+        if let Some(tolerance) = d.equality_tolerance {
+            builder = builder.equality_tolerance(f64::from_bits(tolerance));
+        }
+        builder
+            .violation_scaling(d.violation_scaling)
+            .polish(d.polish)
+            .build()
     }
 }
 
@@ -237,6 +286,16 @@ struct StateData {
     stall_reference_fitness: u64,
     stall_count: usize,
     stop: Option<StopReason>,
+    /// The violation scales (absent: none), the equality count, `ε(0)` and the polish's
+    /// evaluations, each absent when it has its default.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    violation_scales: Vec<u64>,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    equality_count: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    epsilon0: Option<u64>,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    polish_evaluations: usize,
 }
 
 impl From<&State> for StateData {
@@ -261,6 +320,10 @@ impl From<&State> for StateData {
             stall_reference_fitness: s.stall.reference_fitness.to_bits(),
             stall_count: s.stall.count,
             stop: s.stop,
+            violation_scales: bits(&s.ranking.scales),
+            equality_count: s.ranking.equalities,
+            epsilon0: (s.epsilon0 != 0.0).then_some(s.epsilon0.to_bits()),
+            polish_evaluations: s.polish_evaluations,
         }
     }
 }
@@ -328,6 +391,29 @@ impl TryFrom<StateData> for State {
                 "a personal best has a NaN cost or an invalid violation",
             ));
         }
+        let scales = floats(&d.violation_scales);
+        if !(scales.is_empty() || scales.len() == k)
+            || scales.iter().any(|s| !(s.is_finite() && *s > 0.0))
+            || d.equality_count > k
+            || (!scales.is_empty() && !config.violation_scaling)
+        {
+            return Err(invalid(format!(
+                "{} violation scales and {} equalities for {k} constraints",
+                scales.len(),
+                d.equality_count
+            )));
+        }
+        let ranking = Ranking {
+            scales,
+            equalities: d.equality_count,
+            tolerance: config.equality_tolerance,
+        };
+        let epsilon0 = d.epsilon0.map_or(0.0, f64::from_bits);
+        if !(epsilon0.is_finite() && epsilon0 >= 0.0)
+            || (epsilon0 != 0.0 && config.epsilon.is_none())
+        {
+            return Err(invalid(format!("ε(0) = {epsilon0}")));
+        }
         let best_constraints = floats(&d.best_constraints);
         if k > 0 {
             for ((g, v), f) in best_constraints
@@ -336,26 +422,17 @@ impl TryFrom<StateData> for State {
                 .zip(&best_fitness)
             {
                 let empty = v.is_infinite() && f.is_infinite() && g.iter().all(|g| g.is_nan());
-                if !empty && violation(g).to_bits() != v.to_bits() {
+                if !empty && ranking.violation(g).to_bits() != v.to_bits() {
                     return Err(invalid(
                         "a personal best's violation does not match its constraint values",
                     ));
                 }
             }
         }
-        let key = |i: usize| {
-            (
-                best_violation.get(i).copied().unwrap_or(f64::INFINITY),
-                best_fitness.get(i).copied().unwrap_or(f64::INFINITY),
-            )
-        };
-        let mut global_index = 0;
-        for i in 1..m {
-            let ((v, f), (bv, bf)) = (key(i), key(global_index));
-            if better(v, f, bv, bf) {
-                global_index = i;
-            }
-        }
+        let epsilon = config.epsilon.map_or(0.0, |level| {
+            level.level(epsilon0, d.generation, config.max_generations)
+        });
+        let global_index = State::global_best(&best_fitness, &best_violation, epsilon);
         if d.global_index != global_index {
             return Err(invalid(format!(
                 "the global best is particle {} but the personal bests make it particle \
@@ -371,7 +448,17 @@ impl TryFrom<StateData> for State {
                 d.generation, config.max_generations, d.stop
             )));
         }
-        let evaluations = d.generation.checked_add(1).and_then(|g| g.checked_mul(m));
+        if d.polish_evaluations > config.polish || (d.polish_evaluations > 0 && d.stop.is_none()) {
+            return Err(invalid(format!(
+                "{} polish evaluations with a polish budget of {} and stop {:?}",
+                d.polish_evaluations, config.polish, d.stop
+            )));
+        }
+        let evaluations = d
+            .generation
+            .checked_add(1)
+            .and_then(|g| g.checked_mul(m))
+            .and_then(|n| n.checked_add(d.polish_evaluations));
         if evaluations != Some(d.evaluations)
             || d.failed
                 .checked_add(d.abandoned)
@@ -403,6 +490,9 @@ impl TryFrom<StateData> for State {
             best_fitness,
             best_violation,
             best_constraints,
+            ranking,
+            epsilon0,
+            polish_evaluations: d.polish_evaluations,
             global_index,
             evaluations: d.evaluations,
             failed: d.failed,

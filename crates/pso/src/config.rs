@@ -169,6 +169,57 @@ pub struct Stall {
     pub tolerance: f64,
 }
 
+/// The ε level of the ε-constrained method (Takahama & Sakai, "Constrained optimization by
+/// ε constrained particle swarm optimizer with ε-level control", 2005; the same control as
+/// their ε-constrained differential evolution, CEC 2006).
+///
+/// Two candidates whose total violations are both `<= ε` (or equal) compare by cost, otherwise
+/// by violation; with `ε = 0` this is exactly Deb's order. The level starts at the violation
+/// `ε(0)` of the particle at rank `⌈θ·m⌉` (by violation) of the initial swarm and falls as
+/// `ε(G) = ε(0)·(1 − G/T_c)^cp` to 0 at generation `T_c = ⌈fraction·G_max⌉`, after which
+/// the order is Deb's. Early in the run the swarm can cross infeasible regions towards a
+/// better feasible basin; at the end every comparison is Deb's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpsilonLevel {
+    /// θ in `(0, 1]`: which fraction of the initial swarm is inside `ε(0)`.
+    pub theta: f64,
+    /// The exponent `cp > 0` of the decrease.
+    pub exponent: f64,
+    /// `T_c / G_max` in `(0, 1]`: the share of the run during which `ε > 0`.
+    pub fraction: f64,
+}
+
+impl EpsilonLevel {
+    /// The setting of [`Config::constrained`]: `θ = 0.2`, `cp = 5`, `T_c = 0.2·G_max`, as
+    /// Takahama & Sakai's ε-constrained differential evolution (CEC 2006) controls it. On
+    /// eight problems of the suite (welded beam, pressure vessel, g01, g04, g06, g07, g09,
+    /// g10; 30 particles, `G_max = 999`, seeds 1–10) `T_c = 0.2·G_max` reached 1e-6 of f* in
+    /// 74 of 80 runs, `0.5·G_max` in 72 and `0.8·G_max` in 67.
+    pub const CONSTRAINED: EpsilonLevel = EpsilonLevel {
+        theta: 0.2,
+        exponent: 5.0,
+        fraction: 0.2,
+    };
+
+    /// `T_c = ⌈fraction·G_max⌉`, at least 1.
+    #[must_use]
+    pub fn control_generations(&self, max_generations: usize) -> usize {
+        let tc = (self.fraction * max_generations as f64).ceil();
+        if tc >= 1.0 { tc as usize } else { 1 }
+    }
+
+    /// `ε(G)` for the initial level `epsilon0`.
+    #[must_use]
+    pub fn level(&self, epsilon0: f64, generation: usize, max_generations: usize) -> f64 {
+        let tc = self.control_generations(max_generations);
+        if generation >= tc {
+            0.0
+        } else {
+            epsilon0 * (1.0 - generation as f64 / tc as f64).powf(self.exponent)
+        }
+    }
+}
+
 /// A validated configuration. Build it with [`Config::builder`] or [`Config::paper`].
 #[derive(Debug, Clone)]
 pub struct Config {
@@ -187,6 +238,10 @@ pub struct Config {
     pub(crate) early_abandon: bool,
     pub(crate) target_fitness: Option<f64>,
     pub(crate) stall: Option<Stall>,
+    pub(crate) violation_scaling: bool,
+    pub(crate) epsilon: Option<EpsilonLevel>,
+    pub(crate) equality_tolerance: f64,
+    pub(crate) polish: usize,
 }
 
 impl Config {
@@ -211,8 +266,35 @@ impl Config {
             early_abandon: true,
             target_fitness: None,
             stall: None,
+            violation_scaling: false,
+            epsilon: None,
+            equality_tolerance: Config::EQUALITY_TOLERANCE,
+            polish: 0,
         }
     }
+
+    /// The tolerance of equality constraints `|h(x)| <= δ` unless set: `δ = 1e-4`, the
+    /// rule of the CEC 2006 suite.
+    pub const EQUALITY_TOLERANCE: f64 = 1e-4;
+
+    /// The preset for constrained problems: [`Config::builder`]'s settings plus per-constraint
+    /// violation scaling ([`ConfigBuilder::violation_scaling`]), the ε-constrained method with
+    /// [`EpsilonLevel::CONSTRAINED`] ([`ConfigBuilder::epsilon_level`]) and a COBYLA polish of
+    /// the best at the end ([`ConfigBuilder::polish`], [`Config::CONSTRAINED_POLISH`]
+    /// evaluations). Every setting can still be changed on the returned builder.
+    ///
+    /// Measured on the CEC 2006 suite and two engineering problems against scipy's
+    /// differential evolution by `cargo xtask swarm` (the crate README's "Constraints"
+    /// section). The paper's tuning uses [`Config::paper`], not this preset.
+    pub fn constrained(bounds: impl IntoIterator<Item = (f64, f64)>) -> ConfigBuilder {
+        Config::builder(bounds)
+            .violation_scaling(true)
+            .epsilon_level(EpsilonLevel::CONSTRAINED)
+            .polish(Config::CONSTRAINED_POLISH)
+    }
+
+    /// The polish budget of [`Config::constrained`]: 2000 evaluations.
+    pub const CONSTRAINED_POLISH: usize = 2000;
 
     /// The paper's configuration (SPEC §5) over `bounds`; see [`Config::builder`].
     ///
@@ -302,6 +384,36 @@ impl Config {
     pub fn stall(&self) -> Option<Stall> {
         self.stall
     }
+    /// Whether each constraint's violation is divided by its largest violation in the initial
+    /// swarm ([`ConfigBuilder::violation_scaling`]).
+    #[must_use]
+    pub fn violation_scaling(&self) -> bool {
+        self.violation_scaling
+    }
+    /// The ε level, if the ε-constrained method is on ([`ConfigBuilder::epsilon_level`]).
+    #[must_use]
+    pub fn epsilon_level(&self) -> Option<EpsilonLevel> {
+        self.epsilon
+    }
+    /// The tolerance `δ` of equality constraints, `|h(x)| <= δ`.
+    #[must_use]
+    pub fn equality_tolerance(&self) -> f64 {
+        self.equality_tolerance
+    }
+    /// The COBYLA polish's evaluation budget (0: no polish).
+    #[must_use]
+    pub fn polish(&self) -> usize {
+        self.polish
+    }
+    /// The evaluations of a run that no stopping rule ends early: `m·(G_max + 1)` (generation 0
+    /// evaluates the initial swarm, generations `1 ..= G_max` each evaluate it again), plus at
+    /// most [`Config::polish`] for the polish. [`crate::PsoResult::evaluations`] counts them.
+    #[must_use]
+    pub fn evaluation_budget(&self) -> usize {
+        self.swarm_size
+            .saturating_mul(self.max_generations.saturating_add(1))
+            .saturating_add(self.polish)
+    }
     /// The margin `2(1 + w_min) − (C1 + C2)` of the Eq. (15) worst case; `>= 0` when stable.
     #[must_use]
     pub fn stability_margin(&self) -> f64 {
@@ -373,6 +485,27 @@ impl Config {
         if stall(self.stall) != stall(other.stall) {
             return Some("stall");
         }
+        if self.violation_scaling != other.violation_scaling {
+            return Some("violation_scaling");
+        }
+        let epsilon = |e: Option<EpsilonLevel>| {
+            e.map(|e| {
+                (
+                    e.theta.to_bits(),
+                    e.exponent.to_bits(),
+                    e.fraction.to_bits(),
+                )
+            })
+        };
+        if epsilon(self.epsilon) != epsilon(other.epsilon) {
+            return Some("epsilon_level");
+        }
+        if !bits(self.equality_tolerance, other.equality_tolerance) {
+            return Some("equality_tolerance");
+        }
+        if self.polish != other.polish {
+            return Some("polish");
+        }
         None
     }
 }
@@ -405,6 +538,10 @@ pub struct ConfigBuilder {
     early_abandon: bool,
     target_fitness: Option<f64>,
     stall: Option<Stall>,
+    violation_scaling: bool,
+    epsilon: Option<EpsilonLevel>,
+    equality_tolerance: f64,
+    polish: usize,
 }
 
 impl ConfigBuilder {
@@ -413,7 +550,12 @@ impl ConfigBuilder {
         self.swarm_size = swarm_size;
         self
     }
-    /// Maximum number of generations `G_max` (default 200).
+    /// Maximum number of generations `G_max` (default 200), counted after generation 0: a run
+    /// evaluates the initial swarm (generation 0), then updates and evaluates it in
+    /// generations `1 ..= G_max`, `m·(G_max + 1)` evaluations in all
+    /// ([`Config::evaluation_budget`]). `G_max` also scales the inertia schedule of Eq. (13),
+    /// so `max_generations(999)` for a budget of 1000 swarm evaluations is not the same run
+    /// as `max_generations(1000)` cut short.
     pub fn max_generations(mut self, max_generations: usize) -> Self {
         self.max_generations = max_generations;
         self
@@ -489,6 +631,38 @@ impl ConfigBuilder {
         self
     }
 
+    /// Divide each constraint's violation by the largest violation of that constraint in the
+    /// initial swarm (1 where none is violated), so that constraints in large units do not
+    /// drown the others in the total violation `φ = Σ_j max(0, g_j)/s_j` (default `false`;
+    /// on in [`Config::constrained`]). The scales are fixed after generation 0 and kept in
+    /// the [`crate::State`].
+    pub fn violation_scaling(mut self, on: bool) -> Self {
+        self.violation_scaling = on;
+        self
+    }
+    /// Rank candidates by the ε-constrained method with this level (see [`EpsilonLevel`];
+    /// default: none, Deb's rules throughout; [`EpsilonLevel::CONSTRAINED`] in
+    /// [`Config::constrained`]).
+    pub fn epsilon_level(mut self, level: EpsilonLevel) -> Self {
+        self.epsilon = Some(level);
+        self
+    }
+    /// The tolerance `δ > 0` of equality constraints: `h(x)` counts as satisfied when
+    /// `|h(x)| <= δ`, and its violation is `max(0, |h(x)| − δ)` (default
+    /// [`Config::EQUALITY_TOLERANCE`]). See [`crate::Fitness::equality_count`].
+    pub fn equality_tolerance(mut self, tolerance: f64) -> Self {
+        self.equality_tolerance = tolerance;
+        self
+    }
+    /// After the last generation, polish the best with COBYLA (Powell, "A direct search
+    /// optimization method that models the objective and constraint functions by linear
+    /// interpolation", 1994), spending at most `evaluations` fitness evaluations (0, the
+    /// default: no polish). See the crate documentation's "Polish".
+    pub fn polish(mut self, evaluations: usize) -> Self {
+        self.polish = evaluations;
+        self
+    }
+
     /// Checks everything and returns the configuration.
     ///
     /// # Errors
@@ -497,7 +671,8 @@ impl ConfigBuilder {
     /// not finite; velocity bounds not positive; the stability condition of Eq. (15) at its worst
     /// case (`r1 = r2 = 1`, `w = w_min`): `C1 + C2 <= 2(1 + w_min)`, with a relative tolerance
     /// of 1e-12; a range `upper − lower` that overflows when Eq. (11) scales it by C1 or C2;
-    /// a NaN target; an invalid stall rule.
+    /// a NaN target; an invalid stall rule; an ε level out of range; an equality tolerance that
+    /// is not positive and finite.
     pub fn build(self) -> Result<Config, PsoError> {
         if self.bounds.is_empty() {
             return Err(PsoError::EmptyBounds);
@@ -616,6 +791,25 @@ impl ConfigBuilder {
                 tolerance: stall.tolerance,
             });
         }
+        if let Some(e) = self.epsilon
+            && !(e.theta > 0.0
+                && e.theta <= 1.0
+                && e.exponent > 0.0
+                && e.exponent.is_finite()
+                && e.fraction > 0.0
+                && e.fraction <= 1.0)
+        {
+            return Err(PsoError::InvalidEpsilonLevel {
+                theta: e.theta,
+                exponent: e.exponent,
+                fraction: e.fraction,
+            });
+        }
+        if !(self.equality_tolerance > 0.0 && self.equality_tolerance.is_finite()) {
+            return Err(PsoError::InvalidEqualityTolerance {
+                value: self.equality_tolerance,
+            });
+        }
         Ok(Config {
             lower,
             upper,
@@ -632,6 +826,10 @@ impl ConfigBuilder {
             early_abandon: self.early_abandon,
             target_fitness: self.target_fitness,
             stall: self.stall,
+            violation_scaling: self.violation_scaling,
+            epsilon: self.epsilon,
+            equality_tolerance: self.equality_tolerance,
+            polish: self.polish,
         })
     }
 }

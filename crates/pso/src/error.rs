@@ -210,4 +210,50 @@ pub enum PsoError {
         /// Relative tolerance given.
         tolerance: f64,
     },
+    /// An [`crate::EpsilonLevel`] out of range.
+    #[error(
+        "ε level (θ = {theta}, cp = {exponent}, fraction = {fraction}) is invalid: use \
+         0 < θ <= 1, a finite cp > 0 and 0 < fraction <= 1 (EpsilonLevel::CONSTRAINED is \
+         θ = 0.2, cp = 5, fraction = 0.2)"
+    )]
+    InvalidEpsilonLevel {
+        /// θ given.
+        theta: f64,
+        /// cp given.
+        exponent: f64,
+        /// `T_c / G_max` given.
+        fraction: f64,
+    },
+    /// The equality tolerance is not positive and finite.
+    #[error(
+        "equality tolerance {value} is invalid: use a finite δ > 0 (|h(x)| <= δ counts as \
+         satisfied; the CEC 2006 rule is 1e-4)"
+    )]
+    InvalidEqualityTolerance {
+        /// The tolerance given.
+        value: f64,
+    },
+    /// The fitness declares more equality constraints than constraints.
+    #[error(
+        "the fitness declares {equalities} equality constraints among {constraints} \
+         constraints: Fitness::equality_count counts the last values of \
+         Fitness::constraints, so it must be <= Fitness::constraint_count"
+    )]
+    EqualityCount {
+        /// [`crate::Fitness::equality_count`].
+        equalities: usize,
+        /// [`crate::Fitness::constraint_count`].
+        constraints: usize,
+    },
+    /// A checkpoint holds another number of equality constraints than the fitness declares.
+    #[error(
+        "the checkpoint was saved with {saved} equality constraints but the fitness declares \
+         {fitness}: resume it with the fitness it was saved with"
+    )]
+    CheckpointEqualities {
+        /// The checkpoint's count.
+        saved: usize,
+        /// [`crate::Fitness::equality_count`].
+        fitness: usize,
+    },
 }

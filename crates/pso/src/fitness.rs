@@ -138,6 +138,18 @@ pub trait Fitness: Send + Sync {
         0
     }
 
+    /// How many of the [`Fitness::constraint_count`] values are equality constraints
+    /// `h(x) = 0`: the last `equality_count()` of them (default 0). An equality counts as
+    /// satisfied when `|h(x)| <= δ` ([`crate::ConfigBuilder::equality_tolerance`], default
+    /// 1e-4), and its violation is `max(0, |h(x)| − δ)`; the ε-constrained method
+    /// ([`crate::ConfigBuilder::epsilon_level`]) relaxes the total violation further early in
+    /// the run and tightens it to that rule by generation `T_c`.
+    ///
+    /// The solver reads it once per run; it must be `<= constraint_count()`.
+    fn equality_count(&self) -> usize {
+        0
+    }
+
     /// Writes the constraint values `g_j(x)` of one position into `values`
     /// (`values.len() == constraint_count()`). A position is feasible when every `g_j(x) <= 0`;
     /// its violation is `Σ_j max(0, g_j(x))`. Default: writes nothing (for `k = 0`).
@@ -203,9 +215,105 @@ where
     }
 }
 
+/// A constraint function of a [`Problem`].
+type ConstraintFn = Box<dyn Fn(&[f64]) -> f64 + Send + Sync>;
+
+/// A fitness made of closures: a cost, inequality constraints `g(x) <= 0` and equality
+/// constraints `h(x) = 0`, in the order they are added (the inequalities first in
+/// [`Fitness::constraints`], then the equalities).
+///
+/// ```
+/// use pso::{Config, Problem, Pso};
+///
+/// // Minimize x + y on the unit circle, with x >= 0.2.
+/// let problem = Problem::new(|x: &[f64]| x[0] + x[1])
+///     .inequality(|x: &[f64]| 0.2 - x[0])
+///     .equality(|x: &[f64]| x[0] * x[0] + x[1] * x[1] - 1.0);
+/// let config = Config::constrained([(-2.0, 2.0), (-2.0, 2.0)]).seed(1).build()?;
+/// let result = Pso::new(config).minimize(&problem)?;
+/// let exact = 0.2 - (1.0f64 - 0.04).sqrt();
+/// assert!(result.best_feasible);
+/// assert!(result.best_fitness < exact + 1e-3);
+/// Ok::<(), pso::PsoError>(())
+/// ```
+pub struct Problem<C> {
+    cost: C,
+    inequalities: Vec<ConstraintFn>,
+    equalities: Vec<ConstraintFn>,
+}
+
+impl<C> std::fmt::Debug for Problem<C> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Problem")
+            .field("inequalities", &self.inequalities.len())
+            .field("equalities", &self.equalities.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl<C: Fn(&[f64]) -> f64 + Send + Sync> Problem<C> {
+    /// A problem with the cost `cost` and no constraints yet.
+    pub fn new(cost: C) -> Self {
+        Problem {
+            cost,
+            inequalities: Vec::new(),
+            equalities: Vec::new(),
+        }
+    }
+    /// Adds the inequality constraint `g(x) <= 0`.
+    #[must_use]
+    pub fn inequality(mut self, g: impl Fn(&[f64]) -> f64 + Send + Sync + 'static) -> Self {
+        self.inequalities.push(Box::new(g));
+        self
+    }
+    /// Adds the equality constraint `h(x) = 0`, satisfied when `|h(x)| <= δ`.
+    #[must_use]
+    pub fn equality(mut self, h: impl Fn(&[f64]) -> f64 + Send + Sync + 'static) -> Self {
+        self.equalities.push(Box::new(h));
+        self
+    }
+}
+
+impl<C: Fn(&[f64]) -> f64 + Send + Sync> Fitness for Problem<C> {
+    type Error = Infallible;
+
+    fn cost(&self, position: &[f64]) -> Result<f64, Infallible> {
+        Ok((self.cost)(position))
+    }
+    fn constraint_count(&self) -> usize {
+        self.inequalities.len() + self.equalities.len()
+    }
+    fn equality_count(&self) -> usize {
+        self.equalities.len()
+    }
+    fn constraints(&self, position: &[f64], values: &mut [f64]) -> Result<(), Infallible> {
+        for (value, g) in values
+            .iter_mut()
+            .zip(self.inequalities.iter().chain(&self.equalities))
+        {
+            *value = g(position);
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn problem_orders_inequalities_before_equalities() {
+        let problem = Problem::new(|x: &[f64]| x[0])
+            .equality(|x: &[f64]| x[0] - 3.0)
+            .inequality(|x: &[f64]| x[0] - 1.0)
+            .inequality(|x: &[f64]| -x[0]);
+        assert_eq!(problem.constraint_count(), 3);
+        assert_eq!(problem.equality_count(), 1);
+        let mut g = [0.0; 3];
+        problem.constraints(&[2.0], &mut g).unwrap();
+        assert_eq!(g, [1.0, -2.0, -1.0]);
+        assert_eq!(problem.cost(&[2.0]), Ok(2.0));
+    }
 
     #[test]
     fn batch_splits_positions_and_defaults_cutoffs_to_infinity() {

@@ -14,9 +14,12 @@
 //!   [`ConfigBuilder::build`] validates everything, including the stability condition of
 //!   Eq. (15), and returns a typed [`PsoError`]. [`Config::paper`] gives SPEC §5's setting.
 //! - [`Fitness`], [`Evaluation`], [`Batch`]: the problem. Closures `Fn(&[f64]) -> f64` are
-//!   fitness functions. A fitness may also declare inequality constraints `g_j(x) <= 0`
-//!   ([`Fitness::constraint_count`], [`Fitness::constraints`],
-//!   [`Fitness::cost_batch_with_constraints`]); see [Constraints](#constraints).
+//!   fitness functions. A fitness may also declare inequality constraints `g_j(x) <= 0` and
+//!   equality constraints `h(x) = 0` ([`Fitness::constraint_count`],
+//!   [`Fitness::equality_count`], [`Fitness::constraints`],
+//!   [`Fitness::cost_batch_with_constraints`]), or be built of closures with [`Problem`]; see
+//!   [Constraints](#constraints). [`Config::constrained`] is the preset for constrained
+//!   problems ([`EpsilonLevel`], violation scaling, the polish).
 //! - [`Pso`]: the solver, returning a [`PsoResult`] with its [`StopReason`].
 //! - [`Observer`], [`Generation`], [`Recorder`], [`GenerationRecord`]: the history (Figure 8).
 //! - [`State`]: the whole state of a run after a generation, for step-wise runs
@@ -34,7 +37,9 @@
 //!
 //! Generation 0 draws every position uniformly in its bounds and every velocity uniformly in
 //! `[−v_max, v_max]`, evaluates all particles, and sets `p_i^0 = x_i^0` and the global best
-//! `p_g^0`. Then, for `G = 1 ..= G_max`, synchronously:
+//! `p_g^0`. Then, for `G = 1 ..= G_max`, synchronously (so a run that no stopping rule ends
+//! makes `m·(G_max + 1)` evaluations, [`Config::evaluation_budget`]; `max_generations(999)`
+//! is a budget of 1000 swarm evaluations):
 //!
 //! 1. `w^G` from the schedule, by default Eq. (13): `w^G = w_max − (w_max − w_min)·G/G_max`;
 //! 2. per particle and dimension, Eq. (11):
@@ -129,6 +134,41 @@
 //! [`PsoResult::best_constraints`] report on the best; [`Generation::feasible`] counts the
 //! feasible completed evaluations of each generation and [`Generation::best_violation`] follows
 //! the best.
+//!
+//! **Equality constraints.** The last [`Fitness::equality_count`] values are equalities
+//! `h(x) = 0`; each counts as satisfied when `|h(x)| <= δ`
+//! ([`ConfigBuilder::equality_tolerance`], default 1e-4, the CEC 2006 rule) and adds
+//! `max(0, |h(x)| − δ)` to the violation. [`Problem`] builds a fitness of closures:
+//! `Problem::new(cost).inequality(g).equality(h)`.
+//!
+//! **Violation scaling** ([`ConfigBuilder::violation_scaling`]). With it, each constraint's
+//! violation is divided by the largest violation of that constraint in the initial swarm (1
+//! where none is violated), `φ(x) = Σ_j max(0, g_j(x))/s_j`, so that a constraint in large
+//! units (a volume of 10⁶ in the pressure vessel, a stress of 10⁴ in the welded beam) does not
+//! drown the others. The scales are fixed after generation 0 and kept in the [`State`];
+//! [`PsoResult::best_violation`] is then in these units.
+//!
+//! **The ε-constrained method** ([`ConfigBuilder::epsilon_level`], [`EpsilonLevel`];
+//! Takahama & Sakai 2005, 2006). Candidates whose violations are both `<= ε(G)` compare by
+//! cost, others by violation; `ε(G)` falls from the violation of the `⌈θ·m⌉`-th particle of the
+//! initial swarm to 0 at generation `T_c`, after which the order is Deb's. Early abandon stays
+//! exact: the cutoff is the personal-best cost while that best's violation is `<= ε(G)`.
+//!
+//! **The polish** ([`ConfigBuilder::polish`]). After the last generation the global best is
+//! polished by COBYLA (Powell 1994; the `cobyla` crate, NLopt 2.7.1's version) on the
+//! constraints as the solver ranks them (scaled, equalities as `|h| <= δ`), aiming 1e-12
+//! inside each; if its end point is still infeasible while the start was feasible, a bisection
+//! towards the start restores feasibility. The best point it evaluated replaces the global
+//! best only if it is better by Deb's order. Its evaluations are counted in
+//! [`PsoResult::evaluations`] and [`PsoResult::polish_evaluations`]; it is serial and
+//! deterministic, so runs stay bit-identical on any number of threads, and a checkpoint holds
+//! its result.
+//!
+//! **The preset.** [`Config::constrained`] turns on all three (ε level
+//! [`EpsilonLevel::CONSTRAINED`], a polish of [`Config::CONSTRAINED_POLISH`] evaluations).
+//! The crate README's "Constraints" section has its results on the CEC 2006 suite against
+//! scipy's differential evolution (`cargo xtask swarm`). [`Config::builder`]'s defaults
+//! (Deb's rules, no scaling, no polish) stay the paper's Algorithm 1, bit for bit.
 //!
 //! # Exact early abandon
 //!
@@ -250,14 +290,15 @@ mod config;
 mod error;
 mod fitness;
 mod observer;
+mod polish;
 mod solver;
 mod stream;
 
 pub use crate::config::{
-    Boundary, Config, ConfigBuilder, Inertia, InertiaSchedule, Parallelism, Stall,
+    Boundary, Config, ConfigBuilder, EpsilonLevel, Inertia, InertiaSchedule, Parallelism, Stall,
 };
 pub use crate::error::PsoError;
-pub use crate::fitness::{Batch, Evaluation, Fitness};
+pub use crate::fitness::{Batch, Evaluation, Fitness, Problem};
 pub use crate::observer::{Generation, GenerationRecord, Observer, Recorder};
 pub use crate::solver::{Pso, PsoResult, State, StopReason};
 #[doc(hidden)]

@@ -34,7 +34,8 @@ pub struct PsoResult {
     pub best_fitness: f64,
     /// The last generation run (`G_max` unless a stopping rule fired earlier).
     pub generations: usize,
-    /// Fitness evaluations, `m·(generations + 1)`, abandoned and failed ones included.
+    /// Fitness evaluations, `m·(generations + 1)` plus `polish_evaluations`, abandoned and
+    /// failed ones included.
     pub evaluations: usize,
     /// Evaluations that failed (NaN or `Err`), ranked as `+∞`.
     pub failed_evaluations: usize,
@@ -51,6 +52,9 @@ pub struct PsoResult {
     /// The best's constraint values `g_j(p_g)`, `j = 0 .. k` (empty when unconstrained, NaN if
     /// no evaluation succeeded).
     pub best_constraints: Vec<f64>,
+    /// Evaluations spent by the polish ([`crate::ConfigBuilder::polish`]), included in
+    /// `evaluations` (0 without polish).
+    pub polish_evaluations: usize,
 }
 
 /// The stabilizing particle swarm optimizer of Algorithm 1.
@@ -76,26 +80,80 @@ struct Update<'a> {
     arch: pulp::Arch,
 }
 
-/// Deb's feasibility rules as one strict order on `(violation, cost)`: a candidate replaces an
-/// incumbent only if it has a lower total violation, or the same violation and a strictly
-/// lower cost. Feasible means violation 0, so feasible beats infeasible, two feasible compare
-/// by cost, two infeasible by violation and then by cost; full ties keep the incumbent.
+/// The ε-level comparison (Takahama & Sakai), a strict order on `(violation, cost)`: a
+/// candidate replaces an incumbent only if both violations are `<= epsilon` or equal and its
+/// cost is strictly lower, or otherwise its violation is lower. With `epsilon = 0` these are
+/// Deb's feasibility rules: feasible (violation 0) beats infeasible, two feasible compare by
+/// cost, two infeasible by violation and then by cost; full ties keep the incumbent.
 #[inline]
 pub(crate) fn better(
     violation: f64,
     cost: f64,
     incumbent_violation: f64,
     incumbent_cost: f64,
+    epsilon: f64,
 ) -> bool {
-    violation < incumbent_violation || (violation == incumbent_violation && cost < incumbent_cost)
+    if (violation <= epsilon && incumbent_violation <= epsilon) || violation == incumbent_violation
+    {
+        cost < incumbent_cost
+    } else {
+        violation < incumbent_violation
+    }
 }
 
-/// Total violation `Σ_j max(0, g_j)`, summed in `j` order.
-#[inline]
-pub(crate) fn violation(constraints: &[f64]) -> f64 {
-    constraints
-        .iter()
-        .fold(0.0, |sum, &g| if g > 0.0 { sum + g } else { sum })
+/// How constraint values make one total violation: the last `equalities` values are equality
+/// constraints, violated by `|h| − tolerance` where positive, and each constraint's violation
+/// is divided by its scale (1 where `scales` is shorter, as it is without scaling).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Ranking {
+    pub(crate) scales: Vec<f64>,
+    pub(crate) equalities: usize,
+    pub(crate) tolerance: f64,
+}
+
+impl Ranking {
+    /// Total violation `φ = Σ_j max(0, g_j)/s_j`, summed in `j` order, with `g_j = |h_j| − δ`
+    /// for the equalities. Without scales and equalities, `Σ_j max(0, g_j)` bit for bit.
+    #[inline]
+    pub(crate) fn violation(&self, constraints: &[f64]) -> f64 {
+        let first_equality = constraints.len().saturating_sub(self.equalities);
+        constraints.iter().enumerate().fold(0.0, |sum, (j, &g)| {
+            let g = if j >= first_equality {
+                g.abs() - self.tolerance
+            } else {
+                g
+            };
+            if g > 0.0 {
+                sum + g / self.scales.get(j).copied().unwrap_or(1.0)
+            } else {
+                sum
+            }
+        })
+    }
+
+    /// The scales of [`crate::ConfigBuilder::violation_scaling`]: per constraint, the largest
+    /// finite violation among the successful evaluations `rows` (`k` values each), 1 where
+    /// there is none.
+    fn scales<'a>(&self, rows: impl Iterator<Item = &'a [f64]>, k: usize) -> Vec<f64> {
+        let first_equality = k.saturating_sub(self.equalities);
+        let mut scales = vec![0.0f64; k];
+        for row in rows {
+            for (j, (scale, &g)) in scales.iter_mut().zip(row).enumerate() {
+                let v = if j >= first_equality {
+                    g.abs() - self.tolerance
+                } else {
+                    g
+                };
+                if v.is_finite() && v > *scale {
+                    *scale = v;
+                }
+            }
+        }
+        scales
+            .into_iter()
+            .map(|s| if s > 0.0 { s } else { 1.0 })
+            .collect()
+    }
 }
 
 /// Row `i` of a row-major buffer of rows `width` long (empty if out of range).
@@ -143,6 +201,12 @@ pub struct State {
     pub(crate) best_violation: Vec<f64>,
     /// `m·k` constraint values of the personal bests (NaN before the first success).
     pub(crate) best_constraints: Vec<f64>,
+    /// The rule that makes constraint values a violation (scales fixed after generation 0).
+    pub(crate) ranking: Ranking,
+    /// `ε(0)` of the ε-constrained method, set after generation 0 (0 without it).
+    pub(crate) epsilon0: f64,
+    /// Evaluations the polish spent (0 before it ran).
+    pub(crate) polish_evaluations: usize,
     pub(crate) global_index: usize,
     pub(crate) evaluations: usize,
     pub(crate) failed: usize,
@@ -485,7 +549,7 @@ impl State {
 
     /// Generation 0 before its evaluation: per-particle streams, uniform positions in bounds,
     /// uniform velocities in ±v_max, no personal best yet.
-    fn initial(config: &Config, constraint_count: usize) -> State {
+    fn initial(config: &Config, constraint_count: usize, equalities: usize) -> State {
         let m = config.swarm_size;
         let dimension = config.dimension();
         let mut rngs: Vec<Stream> = (0..m)
@@ -525,6 +589,13 @@ impl State {
             best_fitness: vec![f64::INFINITY; m],
             best_violation: vec![empty_violation; m],
             best_constraints: vec![f64::NAN; m * constraint_count],
+            ranking: Ranking {
+                scales: Vec::new(),
+                equalities,
+                tolerance: config.equality_tolerance,
+            },
+            epsilon0: 0.0,
+            polish_evaluations: 0,
             global_index: 0,
             evaluations: 0,
             failed: 0,
@@ -537,6 +608,44 @@ impl State {
             stop: None,
             work: None,
         }
+    }
+
+    /// `ε(G)` of the ε-constrained method (0 without it).
+    pub(crate) fn epsilon(&self, generation: usize) -> f64 {
+        self.config.epsilon.map_or(0.0, |level| {
+            level.level(self.epsilon0, generation, self.config.max_generations)
+        })
+    }
+
+    /// `ε(0)`: the violation at rank `⌈θ·m⌉` of the personal bests after generation 0, among
+    /// the finite ones (0 if none is finite).
+    fn initial_epsilon(&self, theta: f64) -> f64 {
+        let mut finite: Vec<f64> = self
+            .best_violation
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect();
+        finite.sort_by(f64::total_cmp);
+        let rank = (theta * self.config.swarm_size as f64).ceil() as usize;
+        finite
+            .get(rank.saturating_sub(1).min(finite.len().saturating_sub(1)))
+            .copied()
+            .unwrap_or(0.0)
+    }
+
+    /// The index of the global best: the best personal best by the ε-level order at `epsilon`,
+    /// the lowest index on ties.
+    pub(crate) fn global_best(best_fitness: &[f64], best_violation: &[f64], epsilon: f64) -> usize {
+        let mut index = 0;
+        for (i, (cost, v)) in best_fitness.iter().zip(best_violation).enumerate() {
+            let incumbent_cost = best_fitness.get(index).copied().unwrap_or(f64::INFINITY);
+            let incumbent_violation = best_violation.get(index).copied().unwrap_or(f64::INFINITY);
+            if better(*v, *cost, incumbent_violation, incumbent_cost, epsilon) {
+                index = i;
+            }
+        }
+        index
     }
 
     fn global_fitness(&self) -> f64 {
@@ -583,6 +692,7 @@ impl State {
             best_feasible: best_violation == 0.0,
             best_violation,
             best_constraints: self.global_constraints().to_vec(),
+            polish_evaluations: self.polish_evaluations,
         }
     }
 
@@ -622,10 +732,12 @@ impl State {
         // A batch larger than the swarm is one batch (and `batch · l` cannot overflow).
         let batch = config.batch_size.min(m);
 
-        // Exact early abandon under Deb's rules: a candidate whose cost is >= its personal
-        // best's can still win only by a lower violation, impossible when the personal best is
-        // feasible (violation 0). So the cutoff is the personal-best cost when that best is
-        // feasible, and +∞ otherwise.
+        // Exact early abandon under the ε-level order (Deb's rules at ε = 0): a candidate whose
+        // cost is >= its personal best's can still win only by a lower violation, impossible
+        // when the personal best's violation is <= ε (if the candidate's is too, they compare
+        // by cost; if not, the personal best's is the lower). So the cutoff is the
+        // personal-best cost when that best is within ε, and +∞ otherwise.
+        let epsilon = self.epsilon(generation);
         let cutoffs_on = config.early_abandon && fitness.monotone() && generation > 0;
         if cutoffs_on {
             for ((cutoff, cost), violation) in scratch
@@ -634,7 +746,7 @@ impl State {
                 .zip(&self.best_fitness)
                 .zip(&self.best_violation)
             {
-                *cutoff = if *violation == 0.0 {
+                *cutoff = if *violation <= epsilon {
                     *cost
                 } else {
                     f64::INFINITY
@@ -727,9 +839,23 @@ impl State {
             }
         };
         self.evaluations += m;
+        if generation == 0 && config.violation_scaling && k > 0 {
+            let rows = scratch
+                .results
+                .iter()
+                .zip(scratch.constraints.chunks_exact(stride))
+                .filter(|(result, g)| {
+                    matches!(result, Ok(Evaluation::Complete(c)) if !c.is_nan())
+                        && !g.iter().any(|g| g.is_nan())
+                })
+                .map(|(_, g)| g);
+            self.ranking.scales = self.ranking.scales(rows, k);
+        }
 
-        // Personal bests by Deb's rules (a strictly better key replaces), then the global best
-        // (the best key, lowest index on ties).
+        // Personal bests by the ε-level order (a strictly better key replaces), then the
+        // global best (the best key, lowest index on ties). In generation 0 every success
+        // replaces the empty best whatever ε, which is set after it.
+        let ranking = &self.ranking;
         let mut failed = 0;
         let mut abandoned = 0;
         let mut feasible = 0;
@@ -750,11 +876,11 @@ impl State {
                     if !cost.is_nan() && !constraints.iter().any(|g| g.is_nan()) =>
                 {
                     *current = *cost;
-                    let v = violation(constraints);
+                    let v = ranking.violation(constraints);
                     if v == 0.0 {
                         feasible += 1;
                     }
-                    if better(v, *cost, *best_violation, *best) {
+                    if better(v, *cost, *best_violation, *best, epsilon) {
                         *best = *cost;
                         *best_violation = v;
                         best_x.copy_from_slice(row(&self.positions, i, dimension));
@@ -779,28 +905,18 @@ impl State {
         }
         self.failed += failed;
         self.abandoned += abandoned;
-        let mut index = 0;
-        for (i, (cost, v)) in self
-            .best_fitness
-            .iter()
-            .zip(&self.best_violation)
-            .enumerate()
+        if generation == 0
+            && let Some(level) = config.epsilon
         {
-            let incumbent_cost = self
-                .best_fitness
-                .get(index)
-                .copied()
-                .unwrap_or(f64::INFINITY);
-            let incumbent_violation = self
-                .best_violation
-                .get(index)
-                .copied()
-                .unwrap_or(f64::INFINITY);
-            if better(*v, *cost, incumbent_violation, incumbent_cost) {
-                index = i;
-            }
+            self.epsilon0 = self.initial_epsilon(level.theta);
         }
-        self.global_index = index;
+        let epsilon = self.epsilon(generation);
+        self.global_index = State::global_best(&self.best_fitness, &self.best_violation, epsilon);
+        self.stop = self.stopping_rules(self.global_violation(), self.global_fitness());
+        if self.stop.is_some() && self.config.polish > 0 {
+            self.polish(fitness, epsilon);
+        }
+        let index = self.global_index;
         let global_fitness = self.global_fitness();
         let global_violation = self.global_violation();
 
@@ -827,10 +943,61 @@ impl State {
             fitness: &scratch.fitness,
             personal_best_fitness: &self.best_fitness,
         });
-
-        self.stop = self.stopping_rules(global_violation, global_fitness);
         observer.observe_state(self);
         Ok(())
+    }
+
+    /// The polish of the global best after the last generation (see
+    /// [`crate::ConfigBuilder::polish`]): its evaluations are counted, and a polished point
+    /// better by Deb's order and by the ε-level order at `epsilon` replaces the global best's
+    /// personal best, so the global best stays that particle.
+    fn polish<F: Fitness + ?Sized>(&mut self, fitness: &F, epsilon: f64) {
+        let i = self.global_index;
+        let dimension = self.config.dimension();
+        let k = self.constraint_count;
+        let start = crate::polish::Point {
+            position: self.global_position().to_vec(),
+            cost: self.global_fitness(),
+            constraints: self.global_constraints().to_vec(),
+            violation: self.global_violation(),
+        };
+        let outcome = crate::polish::polish(
+            fitness,
+            &start,
+            &self.config.lower,
+            &self.config.upper,
+            self.config.polish,
+            &self.ranking,
+        );
+        self.evaluations += outcome.evaluations;
+        self.failed += outcome.failed;
+        self.polish_evaluations = outcome.evaluations;
+        if let Some(best) = outcome.best
+            && better(best.violation, best.cost, start.violation, start.cost, 0.0)
+            && better(
+                best.violation,
+                best.cost,
+                start.violation,
+                start.cost,
+                epsilon,
+            )
+        {
+            if let Some(x) = self
+                .best_positions
+                .get_mut(i * dimension..(i + 1) * dimension)
+            {
+                x.copy_from_slice(&best.position);
+            }
+            if let Some(g) = self.best_constraints.get_mut(i * k..(i + 1) * k) {
+                g.copy_from_slice(&best.constraints);
+            }
+            if let (Some(f), Some(v)) =
+                (self.best_fitness.get_mut(i), self.best_violation.get_mut(i))
+            {
+                *f = best.cost;
+                *v = best.violation;
+            }
+        }
     }
 
     /// The stopping rules after generation `self.generation`; updates the stall memory.
@@ -1005,7 +1172,7 @@ impl Pso {
         O: Observer + ?Sized,
     {
         observer.observe_init(&self.config);
-        let mut state = State::initial(&self.config, k);
+        let mut state = State::initial(&self.config, k, fitness.equality_count());
         state.advance(0, fitness, scratch, observer)?;
         Ok(state)
     }
@@ -1020,6 +1187,13 @@ impl Pso {
             return Err(PsoError::CheckpointConstraints {
                 saved: state.constraint_count,
                 fitness: k,
+            });
+        }
+        let e = fitness.equality_count();
+        if e != state.ranking.equalities {
+            return Err(PsoError::CheckpointEqualities {
+                saved: state.ranking.equalities,
+                fitness: e,
             });
         }
         Ok(())
@@ -1051,6 +1225,13 @@ impl Pso {
     /// `k` of `fitness`, checked to fit in memory with the swarm.
     fn constraint_count<F: Fitness + ?Sized>(&self, fitness: &F) -> Result<usize, PsoError> {
         let k = fitness.constraint_count();
+        let equalities = fitness.equality_count();
+        if equalities > k {
+            return Err(PsoError::EqualityCount {
+                equalities,
+                constraints: k,
+            });
+        }
         let m = self.config.swarm_size;
         let values = m.checked_mul(k.max(1));
         if values.is_none_or(|n| n > isize::MAX as usize / std::mem::size_of::<f64>()) {
@@ -1410,19 +1591,20 @@ mod tests {
 
     #[test]
     fn deb_rules_order_feasibility_then_violation_then_cost() {
+        let deb = |v: f64, c: f64, vi: f64, ci: f64| better(v, c, vi, ci, 0.0);
         // Feasible beats infeasible, whatever the costs.
-        assert!(better(0.0, 100.0, 0.1, -100.0));
-        assert!(!better(0.1, -100.0, 0.0, 100.0));
+        assert!(deb(0.0, 100.0, 0.1, -100.0));
+        assert!(!deb(0.1, -100.0, 0.0, 100.0));
         // Two feasible: by cost, strictly.
-        assert!(better(0.0, 1.0, 0.0, 2.0));
-        assert!(!better(0.0, 2.0, 0.0, 2.0));
+        assert!(deb(0.0, 1.0, 0.0, 2.0));
+        assert!(!deb(0.0, 2.0, 0.0, 2.0));
         // Two infeasible: by violation, then by cost; a full tie keeps the incumbent.
-        assert!(better(0.5, 9.0, 1.0, 0.0));
-        assert!(better(1.0, 0.0, 1.0, 9.0));
-        assert!(!better(1.0, 9.0, 1.0, 9.0));
+        assert!(deb(0.5, 9.0, 1.0, 0.0));
+        assert!(deb(1.0, 0.0, 1.0, 9.0));
+        assert!(!deb(1.0, 9.0, 1.0, 9.0));
         // The empty best (+∞, +∞) loses to any success, even one of infinite violation.
-        assert!(better(f64::INFINITY, 3.0, f64::INFINITY, f64::INFINITY));
-        assert!(!better(
+        assert!(deb(f64::INFINITY, 3.0, f64::INFINITY, f64::INFINITY));
+        assert!(!deb(
             f64::INFINITY,
             f64::INFINITY,
             f64::INFINITY,
@@ -1431,7 +1613,41 @@ mod tests {
     }
 
     #[test]
+    fn epsilon_level_compares_by_cost_within_epsilon() {
+        // Both within ε: by cost, even against a feasible incumbent.
+        assert!(better(0.05, 1.0, 0.0, 2.0, 0.1));
+        assert!(!better(0.05, 2.0, 0.0, 2.0, 0.1));
+        // One outside ε: by violation.
+        assert!(!better(0.2, 1.0, 0.0, 2.0, 0.1));
+        assert!(better(0.0, 2.0, 0.2, 1.0, 0.1));
+    }
+
+    #[test]
+    fn equalities_and_scales_enter_the_violation() {
+        let ranking = Ranking {
+            scales: vec![2.0, 1.0, 10.0],
+            equalities: 1,
+            tolerance: 1e-4,
+        };
+        // g0 = 1 (scale 2), g1 satisfied, |h| = 0.5 → 0.5 − 1e-4 (scale 10).
+        let expected = 0.5 + (0.5 - 1e-4) / 10.0;
+        assert_eq!(ranking.violation(&[1.0, -1.0, -0.5]), expected);
+        assert_eq!(ranking.violation(&[0.0, 0.0, 5e-5]), 0.0);
+        let rows = [[3.0, -1.0, 0.2], [1.0, -2.0, -4.0]];
+        let scales = ranking.scales(rows.iter().map(|r| &r[..]), 3);
+        assert_eq!(scales, vec![3.0, 1.0, 4.0 - 1e-4]);
+    }
+
+    #[test]
     fn violation_sums_positive_parts_only() {
+        let violation = |g: &[f64]| {
+            Ranking {
+                scales: Vec::new(),
+                equalities: 0,
+                tolerance: 1e-4,
+            }
+            .violation(g)
+        };
         assert_eq!(violation(&[]), 0.0);
         assert_eq!(violation(&[-1.0, 0.0, -0.0]), 0.0);
         assert_eq!(violation(&[0.5, -3.0, 0.25]), 0.75);

@@ -167,6 +167,21 @@ fn resume_is_bit_identical_with_constraints() {
 }
 
 #[test]
+fn resume_is_bit_identical_with_the_constrained_preset() {
+    // Violation scales and ε(0) are part of the state, and the polish runs after the last
+    // generation on every path.
+    let config = Config::constrained(WELDED_BEAM.bounds.iter().copied())
+        .swarm_size(12)
+        .max_generations(30)
+        .polish(300)
+        .seed(9)
+        .build()
+        .unwrap();
+    let full = check_resume(&config, &WELDED_BEAM);
+    assert!(full.result.polish_evaluations > 0);
+}
+
+#[test]
 fn resume_is_bit_identical_with_early_abandon_and_constraints() {
     let config = Config::builder(vec![(-5.12, 5.12); 3])
         .swarm_size(12)

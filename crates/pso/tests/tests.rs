@@ -12,6 +12,7 @@ mod functions;
 mod fuzz;
 mod invariants;
 mod parallelism;
+mod preset;
 mod problems;
 mod quality;
 mod reproducibility;
