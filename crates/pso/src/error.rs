@@ -210,4 +210,77 @@ pub enum PsoError {
         /// Relative tolerance given.
         tolerance: f64,
     },
+    /// The archive of the multi-objective solver ([`crate::MopsoConfig`]) has room for no
+    /// solution.
+    #[error(
+        "the archive size of the multi-objective solver is 0: use at least 1 (typically the \
+         swarm size, e.g. 100)"
+    )]
+    ZeroArchive,
+    /// A [`crate::MultiFitness`] declares no objective.
+    #[error(
+        "the problem declares 0 objectives: MultiFitness::objective_count must return at least 1 \
+         (2 or more for a Pareto front; use Pso for a single cost)"
+    )]
+    NoObjectives,
+    /// A [`crate::MultiFitness`] declares more objective or constraint values than can be
+    /// stored for the swarm.
+    #[error(
+        "the problem declares {objectives} objectives and {constraints} constraints for \
+         {swarm_size} particles, more values than memory can address: check \
+         MultiFitness::objective_count and constraint_count, or use a smaller swarm"
+    )]
+    TooManyObjectives {
+        /// The swarm size `m`.
+        swarm_size: usize,
+        /// The objective count the problem declared.
+        objectives: usize,
+        /// The constraint count the problem declared.
+        constraints: usize,
+    },
+    /// A setting of the [`crate::Config`] that the multi-objective solver cannot honour.
+    #[error(
+        "the multi-objective solver does not support {setting}: it always runs G_max \
+         generations; build the Config without it"
+    )]
+    UnsupportedSetting {
+        /// The setting (`target_fitness` or `stall`).
+        setting: &'static str,
+    },
+    /// A multi-objective checkpoint holds another number of objective values than the problem
+    /// declares.
+    #[error(
+        "the checkpoint holds {saved} objective values per solution but the problem declares \
+         {problem}: resume it with the problem it was saved with"
+    )]
+    CheckpointObjectives {
+        /// The objective count of the checkpoint.
+        saved: usize,
+        /// The objective count of the problem ([`crate::MultiFitness::objective_count`]).
+        problem: usize,
+    },
+    /// The reference point of [`crate::hypervolume`] is empty or not finite.
+    #[error(
+        "the hypervolume reference point {reference:?} is empty or has a NaN or infinite \
+         coordinate: give one finite coordinate per objective"
+    )]
+    InvalidReference {
+        /// The reference point given.
+        reference: Vec<f64>,
+    },
+    /// A point given to [`crate::hypervolume`] has another length than the reference point, a
+    /// NaN, or a coordinate of `−∞`.
+    #[error(
+        "hypervolume point {index} ({point:?}) is invalid for a reference point of {expected} \
+         objectives: give {expected} coordinates, none NaN or −∞ (+∞ is allowed: such a point \
+         is ignored)"
+    )]
+    InvalidPoint {
+        /// Index of the point.
+        index: usize,
+        /// The point given.
+        point: Vec<f64>,
+        /// The number of objectives of the reference point.
+        expected: usize,
+    },
 }

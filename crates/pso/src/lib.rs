@@ -244,11 +244,17 @@
 
 #![deny(missing_docs)]
 
+mod archive;
 #[cfg(feature = "serde")]
 mod checkpoint;
 mod config;
 mod error;
 mod fitness;
+mod hypervolume;
+mod mopso;
+#[cfg(feature = "serde")]
+mod mopso_checkpoint;
+mod multi;
 mod observer;
 mod solver;
 mod stream;
@@ -258,6 +264,11 @@ pub use crate::config::{
 };
 pub use crate::error::PsoError;
 pub use crate::fitness::{Batch, Evaluation, Fitness};
+pub use crate::hypervolume::hypervolume;
+pub use crate::mopso::{
+    Mopso, MopsoConfig, MopsoGeneration, MopsoObserver, MopsoResult, MopsoState, Solution,
+};
+pub use crate::multi::{MultiFitness, ObjectiveCountMismatch, Objectives};
 pub use crate::observer::{Generation, GenerationRecord, Observer, Recorder};
 pub use crate::solver::{Pso, PsoResult, State, StopReason};
 #[doc(hidden)]
