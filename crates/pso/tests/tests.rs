@@ -11,6 +11,7 @@ mod constrained;
 mod functions;
 mod fuzz;
 mod invariants;
+mod mopso;
 mod parallelism;
 mod problems;
 mod quality;
