@@ -24,8 +24,13 @@
 //!   [`Pso::resume`]); serializable with the `serde` feature. See
 //!   [Checkpoint and resume](#checkpoint-and-resume).
 //!
+//! - [`MultiFitness`], [`Objectives`], [`Mopso`], [`MopsoConfig`], [`MopsoResult`],
+//!   [`Solution`], [`MopsoObserver`], [`MopsoGeneration`], [`MopsoState`]: the
+//!   multi-objective mode (MOPSO-CD), and [`hypervolume()`] to measure its fronts; see
+//!   [Multiple objectives](#multiple-objectives).
+//!
 //! Cargo feature `serde` (off by default): `Serialize`/`Deserialize` for [`State`], [`Config`],
-//! [`StopReason`] and [`Boundary`].
+//! [`StopReason`] and [`Boundary`], and for [`MopsoState`] and [`MopsoConfig`].
 //!
 //! The sibling crate `scenarios` wraps its closed-loop simulation (`ismc`, `ipmc-plant`) as a
 //! batched, monotone [`Fitness`].
@@ -168,6 +173,85 @@
 //! that differs) or of a fitness with another constraint count
 //! ([`PsoError::CheckpointConstraints`]); deserialization refuses an inconsistent state
 //! ([`PsoError::InvalidCheckpoint`]). Resuming does not call [`Observer::observe_init`].
+//!
+//! # Multiple objectives
+//!
+//! [`Mopso`] minimizes several objectives at once: a [`MultiFitness`] writes `M` objective
+//! values per position (and, optionally, `k` constraint values `g_j(x) <= 0`), and the solver
+//! returns the non-dominated set it found, the archive ([`MopsoResult::front`]). The algorithm
+//! is MOPSO-CD (Raquel and Naval 2005, "An effective use of crowding distance in
+//! multiobjective particle swarm optimization", GECCO), on the same [`Config`] as [`Pso`]
+//! (bounds, `m`, `G_max`, the inertia schedule, `C1`, `C2`, `v_max`, [`Boundary`], seed, batch
+//! size, [`Parallelism`]) plus the archive's capacity ([`MopsoConfig::new`]):
+//!
+//! 1. generation 0 as for [`Pso`]: positions and velocities drawn uniformly, every particle
+//!    evaluated, its personal best set, and every successful evaluation offered to the
+//!    archive;
+//! 2. for `G = 1 ..= G_max`, each particle takes as its global leader an archive member drawn
+//!    uniformly from the archive's least crowded tenth (`⌈n/10⌉` members, by decreasing
+//!    crowding distance, Deb et al. 2002; its own personal best while the archive is empty),
+//!    and moves by Eqs. (11)–(12) with the velocity and position bounds;
+//! 3. during the first `p_m·G_max` generations (`p_m = `[`MopsoConfig::MUTATION_RATE`]` = 0.5`)
+//!    the mutation of Coello, Pulido and Lechuga (2004, "Handling multiple objectives with
+//!    particle swarm optimization", IEEE TEC 8(3)): with probability
+//!    `t = (1 − G/(p_m·G_max))^1.5`, one dimension drawn uniformly is redrawn uniformly in
+//!    `[x − t·(upper − lower), x + t·(upper − lower)]` within the bounds;
+//! 4. every particle is evaluated, in the configured batches
+//!    ([`MultiFitness::evaluate_batch`]);
+//! 5. serially in particle order, a personal best is replaced when the new position dominates
+//!    it, kept when it dominates the new position, and otherwise replaced with probability 1/2;
+//!    and each successful evaluation is offered to the archive: refused if a member dominates
+//!    it (or has the same objectives and violation), else it joins and the members it
+//!    dominates leave; an archive over its capacity then drops one member drawn uniformly from
+//!    its most crowded tenth (possibly the newcomer).
+//!
+//! Domination is Deb's constrained domination (Deb et al. 2002): a lower total violation
+//! `φ = Σ_j max(0, g_j)` dominates (so feasible dominates infeasible, and of two infeasible
+//! solutions the less violating one), and at equal violation Pareto dominance decides. Once
+//! any feasible solution is found, the archive holds only feasible ones. An evaluation that
+//! returns `Err` or a NaN objective or constraint fails: it is counted
+//! ([`MopsoResult::failed_evaluations`], [`MopsoGeneration::failed`]), replaces no personal
+//! best and never enters the archive. There is no early abandon, target or stall rule: a run
+//! is `G_max` generations.
+//!
+//! **Random draws.** Particle `i` draws from its stream (the same stream as in [`Pso`]), in
+//! order: its `l` initial positions and `l` velocities; then per generation its leader, `r1`
+//! and `r2` per dimension, during the mutation's generations the three draws of the mutation
+//! (whether, which dimension, the new value), and the draw of its personal-best choice, all
+//! before its evaluation. The archive's truncation draws from the solver's stream, stream
+//! `2^64 − 1` of the seed, in particle order. The moves and the evaluations run in the fixed
+//! batches, serially or on the rayon pool ([`Parallelism::Auto`] goes to the pool once a
+//! generation's batches cost more than its threshold), and everything order-dependent runs
+//! serially afterwards, so a run is bit-identical on any number of threads and for any
+//! [`Parallelism`]. The update uses no fused multiply-add.
+//!
+//! **Checkpoints.** [`MopsoObserver::observe_state`] sees the [`MopsoState`] after every
+//! generation; with the `serde` feature it serializes (floats as bit patterns), deserializing
+//! validates it ([`PsoError::InvalidCheckpoint`]), and [`Mopso::resume`] from the state after
+//! generation `G` ends bit-identical to the uninterrupted run.
+//!
+//! [`hypervolume()`] measures a front: the exact volume dominated by a set of points below a
+//! reference point (a sweep in two objectives, HSO slicing in three and more).
+//!
+//! ```
+//! use pso::{Config, Mopso, MopsoConfig};
+//!
+//! // ZDT1 in 10 variables: the front is f2 = 1 − √f1, of hypervolume 2/3 against (1, 1).
+//! let zdt1 = |x: &[f64]| {
+//!     let g = 1.0 + 9.0 * x[1..].iter().sum::<f64>() / 9.0;
+//!     [x[0], g * (1.0 - (x[0] / g).sqrt())]
+//! };
+//! let config = Config::builder(vec![(0.0, 1.0); 10])
+//!     .swarm_size(50)
+//!     .max_generations(100)
+//!     .velocity_fraction(0.5)
+//!     .seed(1)
+//!     .build()?;
+//! let result = Mopso::new(MopsoConfig::new(config, 50)?).run(&zdt1, &mut ())?;
+//! assert_eq!(result.evaluations, 50 * 101);
+//! assert!(result.hypervolume(&[1.0, 1.0])? > 0.6);
+//! Ok::<(), pso::PsoError>(())
+//! ```
 //!
 //! # Examples
 //!
