@@ -101,6 +101,18 @@ pub(crate) fn better(
     }
 }
 
+/// Total violation `Σ_j max(0, g_j)`, summed in `j` order: [`Ranking::violation`] without
+/// scales and equalities (the multi-objective solver's).
+#[inline]
+pub(crate) fn violation(constraints: &[f64]) -> f64 {
+    Ranking {
+        scales: Vec::new(),
+        equalities: 0,
+        tolerance: 0.0,
+    }
+    .violation(constraints)
+}
+
 /// How constraint values make one total violation: the last `equalities` values are equality
 /// constraints, violated by `|h| − tolerance` where positive, and each constraint's violation
 /// is divided by its scale (1 where `scales` is shorter, as it is without scaling).
