@@ -326,14 +326,14 @@ fn cpu_note(t: &Timed) -> String {
 }
 
 /// The machine's logical cores.
-fn cores() -> usize {
+pub(crate) fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
 }
 
 /// The CPU's name and x86 family and model from `/proc/cpuinfo` (for example "AMD EPYC, x86
 /// family 23 model 49"), so that figures from different machines are not read as changes of
 /// the code; `None` where the file is missing.
-fn cpu_name() -> Option<String> {
+pub(crate) fn cpu_name() -> Option<String> {
     let text = std::fs::read_to_string("/proc/cpuinfo").ok()?;
     let field = |key: &str| {
         text.lines()
@@ -350,7 +350,7 @@ fn cpu_name() -> Option<String> {
 
 /// The 1-minute load average, to show how busy the machine was (other processes distort
 /// wall times).
-fn load_average() -> Option<String> {
+pub(crate) fn load_average() -> Option<String> {
     let text = std::fs::read_to_string("/proc/loadavg").ok()?;
     text.split_whitespace().next().map(str::to_owned)
 }

@@ -2,7 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
-use crate::{BenchArgs, Error, FiguresArgs, StudyArgs};
+use crate::{BenchArgs, Error, FiguresArgs, StudyArgs, SwarmArgs};
 
 /// `cargo xtask`: project automation.
 #[derive(Debug, Parser)]
@@ -32,6 +32,10 @@ pub enum Command {
     /// sensor noise, against the physical ISE floor): PSO tunings, Monte Carlo over noise seeds
     /// and model uncertainty, a sweep of U_max and σ; CSV data, pictures and REALISTIC.md.
     Study(StudyArgs),
+    /// Measure the `pso` crate on CEC 2006 g01–g24, the welded beam and the pressure vessel
+    /// against scipy's differential evolution (same budget, seeds 1..=10); writes the table into
+    /// crates/pso/README.md and docs/SWARM.md.
+    Swarm(SwarmArgs),
 }
 
 /// Runs `cli`, printing progress and the result on stdout.
@@ -63,6 +67,16 @@ pub fn run(cli: Cli) -> Result<(), Error> {
                 report.docs_written.then_some("docs/REALISTIC.md"),
                 report.wall_time,
             );
+            Ok(())
+        }
+        Command::Swarm(args) => {
+            let report = timed(|progress| crate::swarm(&args, progress))?;
+            for line in report.table.iter().chain(&report.notes) {
+                println!("{line}");
+            }
+            for path in &report.written {
+                println!("wrote {}", path.display());
+            }
             Ok(())
         }
         Command::Figures(args) => {

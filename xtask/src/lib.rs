@@ -23,6 +23,10 @@
 //!   2 V actuator limit and sensor noise: the three controllers tuned there, evaluated on fresh
 //!   noise seeds, over Fig. 14's uncertainty set and over a sweep of U_max and σ against the
 //!   physical ISE floor; writes `docs/REALISTIC.md` with its claims table ([`StudyReport`]).
+//! - [`SwarmArgs`] / [`swarm()`]: `cargo xtask swarm`, the `pso` crate on CEC 2006 g01–g24 and
+//!   two engineering designs against scipy's differential evolution (run by xtask in its own
+//!   Python environment); writes the `## Constraints` table of `crates/pso/README.md` and
+//!   `docs/SWARM.md` ([`SwarmReport`]).
 //! - [`project_root`]: the workspace root, from `CARGO_MANIFEST_DIR`.
 //! - [`Error`]: every failure, printed by the binary on one line with exit code 2.
 //!
@@ -43,12 +47,14 @@ mod error;
 mod figures;
 mod output;
 mod study;
+mod swarm;
 
 pub use crate::bench::{BenchArgs, BenchReport, run as bench};
 pub use crate::cli::{Cli, Command, run};
 pub use crate::error::Error;
 pub use crate::figures::{FiguresArgs, FiguresReport, default_out, run as figures};
 pub use crate::study::{Study, StudyArgs, StudyReport, run as study};
+pub use crate::swarm::{SwarmArgs, SwarmReport, run as swarm};
 
 use std::path::{Path, PathBuf};
 
