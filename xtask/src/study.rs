@@ -9,6 +9,7 @@
 //! on its plain [`compute::Realistic`].
 
 mod compute;
+mod front;
 mod plot;
 mod report;
 

@@ -128,8 +128,23 @@ fn quick_realistic_study_writes_consistent_files() {
         let within = num(&r[6]) <= num(&r[1]);
         assert_eq!(&r[2] == "true", within, "{r:?}");
     }
+    // One MOPSO-CD run's archive: mutually non-dominated in (ISE, chattering).
+    let mopso: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| &r[0] == "mopso")
+        .map(|r| (num(&r[4]), num(&r[6])))
+        .collect();
+    assert!(!mopso.is_empty());
+    for a in &mopso {
+        assert!(
+            !mopso
+                .iter()
+                .any(|b| b.0 <= a.0 && b.1 <= a.1 && (b.0 < a.0 || b.1 < a.1)),
+            "{a:?} is dominated in {mopso:?}"
+        );
+    }
     assert_eq!(
-        rows.len(),
+        rows.len() - mopso.len(),
         4,
         "plus the unconstrained optimum and the paper's gains"
     );

@@ -149,6 +149,19 @@ pub(crate) struct ParetoPoint {
     pub gains: Vec<f64>,
     /// Their run at the design point (noise seed 1).
     pub eval: Eval,
+    /// The evaluations of its tuning.
+    pub evaluations: usize,
+}
+
+/// ISMC-RRCF's ISE–chattering front from one run of the multi-objective swarm.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct MopsoPoints {
+    /// The archive's gains with their runs at the design point (noise seed 1), ISE ascending.
+    pub points: Vec<(Vec<f64>, Eval)>,
+    /// The run's evaluations.
+    pub evaluations: usize,
+    /// Its wall time \[s\].
+    pub wall_seconds: f64,
 }
 
 impl ParetoPoint {
@@ -218,6 +231,8 @@ pub(crate) struct Realistic {
     pub pareto: Vec<ParetoPoint>,
     /// The tuned and the paper's ISMC gains at the design point (noise seed 1).
     pub pareto_marks: (Eval, Eval),
+    /// The same front from one MOPSO-CD run with one tuning's budget.
+    pub mopso: MopsoPoints,
     /// Fixed against adaptive boundary layers: Fig. 11's setting, then the design point.
     pub layer_cases: Vec<LayerCase>,
     /// The PSO's (particles, generations) of every tuning.
@@ -558,9 +573,28 @@ pub(crate) fn compute(
         .map(|(&bound, t)| {
             let gains = t.gains.values();
             let eval = evaluate(&scenario, &config(ControllerKind::IsmcRrcf, &gains))?;
-            Ok(ParetoPoint { bound, gains, eval })
+            Ok(ParetoPoint {
+                bound,
+                gains,
+                eval,
+                evaluations: t.evaluations,
+            })
         })
         .collect::<Result<Vec<_>, Error>>()?;
+    progress("the ISE–chattering front from one MOPSO-CD run (one tuning's budget)");
+    let run = crate::study::front::mopso_front(&design.apply(&scenario), &settings)?;
+    let mopso = MopsoPoints {
+        points: run
+            .gains
+            .into_iter()
+            .map(|g| {
+                let eval = evaluate(&scenario, &config(ControllerKind::IsmcRrcf, &g))?;
+                Ok((g, eval))
+            })
+            .collect::<Result<_, Error>>()?,
+        evaluations: run.evaluations,
+        wall_seconds: run.wall_seconds,
+    };
     let pareto_marks = (
         evaluate(&scenario, ismc_tuned)?,
         evaluate(&scenario, &ismc(&paper_gains, SwitchingKind::Sat, None))?,
@@ -792,6 +826,7 @@ pub(crate) fn compute(
         axes: (u_axis, sigma_axis),
         pareto,
         pareto_marks,
+        mopso,
         layer_cases,
         budget: (settings.particles, settings.generations),
     })

@@ -301,6 +301,12 @@ impl Drawing for Pareto {
             .filter_map(|p| point(&p.eval))
             .collect();
         let (tuned, paper) = (point(&data.pareto_marks.0), point(&data.pareto_marks.1));
+        let mopso: Vec<(f64, f64)> = data
+            .mopso
+            .points
+            .iter()
+            .filter_map(|(_, e)| point(e))
+            .collect();
         // The boundary layers at the design point: the tuned gains with each fixed Δ, and
         // the adaptive layer tuned there.
         let layers = data
@@ -319,6 +325,7 @@ impl Drawing for Pareto {
         let all: Vec<(f64, f64)> = front
             .iter()
             .copied()
+            .chain(mopso.iter().copied())
             .chain(tuned)
             .chain(paper)
             .chain(fixed.iter().map(|f| f.1))
@@ -343,8 +350,8 @@ impl Drawing for Pareto {
         let mut chart = ChartBuilder::on(root)
             .caption(
                 format!(
-                    "ISMC-RRCF at |u| ≤ {} V, σ = {} 1/m: the ε-constraint front, fixed and \
-                     adaptive boundary layers",
+                    "ISMC-RRCF at |u| ≤ {} V, σ = {} 1/m: the ε-constraint front, one MOPSO \
+                     run, fixed and adaptive boundary layers",
                     data.design.u_max, data.design.sigma
                 ),
                 ("sans-serif", 20),
@@ -380,6 +387,19 @@ impl Drawing for Pareto {
         chart
             .draw_series(front.iter().map(|&p| Circle::new(p, 5, blue.filled())))
             .map_err(|e| err(&e))?;
+        let orange = RGBColor(230, 120, 0);
+        chart
+            .draw_series(
+                mopso
+                    .iter()
+                    .map(|&p| Circle::new(p, 4, orange.stroke_width(2))),
+            )
+            .map_err(|e| err(&e))?
+            .label(format!(
+                "one MOPSO-CD run ({} evaluations)",
+                data.mopso.evaluations
+            ))
+            .legend(move |(x, y)| Circle::new((x + 9, y), 4, orange.stroke_width(2)));
         if let Some(p) = tuned {
             chart
                 .draw_series([TriangleMarker::new(p, 9, RGBColor(214, 39, 40).filled())])

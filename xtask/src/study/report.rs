@@ -633,6 +633,12 @@ pub(crate) fn write_csv(dir: &Path, data: &Realistic) -> Result<Vec<PathBuf>, Er
             )
         })
         .chain(
+            data.mopso
+                .points
+                .iter()
+                .map(|(g, e)| ("mopso", None, e.completed, g.clone(), *e)),
+        )
+        .chain(
             marks
                 .into_iter()
                 .map(|(name, g, e)| (name, None, true, g, e)),
@@ -937,6 +943,7 @@ pub(crate) fn page(data: &Realistic, claims: &[Claim], command: &str, images: &s
         n(data.pareto_marks.1.ise / floor),
         n(data.pareto_marks.1.chattering),
     );
+    mopso_section(&mut out, data);
 
     let (u_axis, sigma_axis) = &data.axes;
     let _ = write!(
@@ -1008,4 +1015,46 @@ pub(crate) fn page(data: &Realistic, claims: &[Claim], command: &str, images: &s
 /// max |u| of a recorded run \[V\].
 fn peak(run: &Run) -> f64 {
     run.samples.iter().map(|s| s.u.abs()).fold(0.0, f64::max)
+}
+
+/// The front from one multi-objective run against the ε-constraint front's tunings.
+fn mopso_section(out: &mut String, data: &Realistic) {
+    use crate::study::front::{REFERENCE, hypervolume};
+    let floor = data.floor.ise;
+    let scaled = |e: &Eval| [e.ise / floor, e.chattering];
+    let epsilon: Vec<[f64; 2]> = data
+        .pareto
+        .iter()
+        .filter(|p| p.feasible())
+        .map(|p| scaled(&p.eval))
+        .collect();
+    let mopso: Vec<[f64; 2]> = data
+        .mopso
+        .points
+        .iter()
+        .filter(|(_, e)| e.completed)
+        .map(|(_, e)| scaled(e))
+        .collect();
+    let epsilon_evaluations: usize = data.pareto.iter().map(|p| p.evaluations).sum();
+    let _ = write!(
+        out,
+        "**The same front from one run.** `pso::Mopso` (MOPSO-CD, Raquel & Naval 2005, with \
+         an archive bounded by crowding distance) minimizes ISE and the chattering index \
+         together, with one tuning's swarm, generations and seed; the picture shows its \
+         archive as open circles. Hypervolume in (ISE / floor, chattering [V/s]) against the \
+         reference point ({}, {} V/s), larger is better (points beyond the reference count \
+         nothing), each front's points run at the design point (noise seed 1):\n\n\
+         | method | runs | evaluations | points | hypervolume |\n|---|---|---|---|---|\n\
+         | ε-constraint tunings | {} | {} | {} | {} |\n\
+         | one MOPSO-CD run | 1 | {} | {} | {} |\n\n",
+        REFERENCE[0],
+        REFERENCE[1],
+        data.pareto.len(),
+        epsilon_evaluations,
+        epsilon.len(),
+        n(hypervolume(&epsilon)),
+        data.mopso.evaluations,
+        mopso.len(),
+        n(hypervolume(&mopso)),
+    );
 }
