@@ -417,3 +417,75 @@ fn validation_errors_are_typed() {
     );
     assert_eq!(state.result(), mopso.run(&zdt1, &mut ()).unwrap());
 }
+
+#[cfg(feature = "serde")]
+mod fuzz {
+    use proptest::prelude::*;
+    use proptest::test_runner::RngSeed;
+    use pso::{Mopso, MopsoState, Parallelism};
+
+    use super::{Keep, zdt1, zdt1_config};
+
+    /// The numeric arrays and counters of a checkpoint.
+    const FIELDS: [&str; 16] = [
+        "positions",
+        "velocities",
+        "stream_positions",
+        "best_positions",
+        "best_objectives",
+        "best_violation",
+        "archive_positions",
+        "archive_objectives",
+        "archive_violations",
+        "generation",
+        "evaluations",
+        "failed",
+        "objective_count",
+        "constraint_count",
+        "solver_stream_position",
+        "format",
+    ];
+
+    fn checkpoint() -> serde_json::Value {
+        let mopso = Mopso::new(zdt1_config(Parallelism::Serial));
+        let mut keep = Keep {
+            at: 50,
+            state: None,
+        };
+        mopso.run(&zdt1, &mut keep).unwrap();
+        serde_json::to_value(keep.state.unwrap()).unwrap()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 64,
+            rng_seed: RngSeed::Fixed(0x3500_0035),
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        })]
+
+        /// A checkpoint with one number replaced by any `u64` (floats: any bit pattern)
+        /// deserializes to a typed error or to a state that resumes to the end: never a panic.
+        #[test]
+        fn corrupted_checkpoints_never_panic(
+            field in 0..FIELDS.len(),
+            index in any::<prop::sample::Index>(),
+            value in prop_oneof![any::<u64>(), Just(f64::NAN.to_bits()), Just(f64::INFINITY.to_bits()), 0u64..4],
+        ) {
+            let mut json = checkpoint();
+            let slot = &mut json[FIELDS[field]];
+            match slot.as_array_mut() {
+                Some(items) if !items.is_empty() => {
+                    let at = index.index(items.len());
+                    items[at] = value.into();
+                }
+                Some(_) => {}
+                None => *slot = value.into(),
+            }
+            if let Ok(state) = serde_json::from_value::<MopsoState>(json) {
+                let mopso = Mopso::new(zdt1_config(Parallelism::Serial));
+                let _ = mopso.resume(state, &zdt1, &mut ());
+            }
+        }
+    }
+}
