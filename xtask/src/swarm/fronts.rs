@@ -260,11 +260,19 @@ fn spawn_pymoo(python: &Path, seeds: &[u64]) -> Result<std::process::Child, Erro
         .map_err(|e| Error::run(format!("`{} {}`", python.display(), script.display()), e))
 }
 
-/// Waits for `fronts.py` and measures its fronts: per problem, pymoo's runs, and whether
-/// pymoo has MOPSO-CD (else why not), with pymoo's version and wall time.
-fn collect_pymoo(
-    child: std::process::Child,
-) -> Result<(Vec<Theirs>, Result<(), String>, String, f64), Error> {
+/// pymoo's side of the table, measured.
+#[derive(Debug, Clone)]
+struct Pymoo {
+    /// Per problem, in [`Front::ALL`]'s order.
+    problems: Vec<Theirs>,
+    /// Whether pymoo has MOPSO-CD, or why not.
+    mopso_cd: Result<(), String>,
+    version: String,
+    seconds: f64,
+}
+
+/// Waits for `fronts.py` and measures its fronts.
+fn collect_pymoo(child: std::process::Child) -> Result<Pymoo, Error> {
     let what = "pymoo's runs (xtask/swarm/fronts.py)";
     let output = child.wait_with_output().map_err(|e| Error::run(what, e))?;
     if !output.status.success() {
@@ -282,14 +290,12 @@ fn collect_pymoo(
         serde_json::Value::Bool(true) => Ok(()),
         other => Err(other.as_str().unwrap_or("not available").to_owned()),
     };
-    let version = json["pymoo"].as_str().unwrap_or("?").to_owned();
-    let seconds = json["seconds"].as_f64().unwrap_or(f64::NAN);
-    let mut theirs = Vec::new();
+    let mut problems = Vec::new();
     for front in Front::ALL {
         let entry = &json["problems"][front.name()];
         let reference = front.reference();
         let name = front.name();
-        theirs.push(Theirs {
+        problems.push(Theirs {
             nsga2: measure(&entry["nsga2"], &reference, &format!("NSGA-II on {name}"))?,
             mopso_cd: measure(
                 &entry["mopso_cd"],
@@ -303,15 +309,49 @@ fn collect_pymoo(
             },
         });
     }
-    Ok((theirs, mopso_cd, version, seconds))
+    Ok(Pymoo {
+        problems,
+        mopso_cd,
+        version: json["pymoo"].as_str().unwrap_or("?").to_owned(),
+        seconds: json["seconds"].as_f64().unwrap_or(f64::NAN),
+    })
+}
+
+/// The paragraph above the table.
+fn setting(seeds: &[u64], pymoo: Option<&Pymoo>) -> String {
+    let seed_list: Vec<String> = seeds.iter().map(u64::to_string).collect();
+    let theirs = match pymoo {
+        Some(pymoo) => format!(
+            "pymoo {} at its defaults otherwise: MOPSO-CD (`pymoo.algorithms.moo.mopso_cd`, \
+             w = 0.6, c1 = c2 = 2, v_max = 0.5 of each range, archive {ARCHIVE}; no mutation) \
+             and NSGA-II (SBX and polynomial mutation).",
+            pymoo.version
+        ),
+        None => "pymoo was not run (no Python interpreter given).".to_owned(),
+    };
+    format!(
+        "Hypervolume (exact, `pso::hypervolume`, larger is better) of the final non-dominated \
+         set against the reference point (1, 1) or (1, 1, 1): median / best / worst over {} \
+         seeds ({}). Every algorithm has a population of {SWARM} and the same budget of \
+         evaluations. This crate's `pso::Mopso` (MOPSO-CD, Raquel and Naval 2005): archive \
+         {ARCHIVE}, G_max = {GENERATIONS}, C1 = C2 = 1.4, inertia 0.9 → 0.4 (Eq. 13), \
+         v_max = {VELOCITY_FRACTION} of each range, clamp at the bounds, mutation rate 0.5. \
+         {theirs} The last column is the true front's hypervolume: exact for ZDT1 (2/3), ZDT2 \
+         (1/3) and DTLZ2 (1 − π/6), measured on pymoo's sample of 2000 points for ZDT3; a \
+         front of 100 points stays somewhat below it. A hypervolume of 0 means that no point \
+         of the final set lies strictly inside the reference box (on ZDT2, a set collapsed onto \
+         the front's end (0, 1)).\n",
+        seeds.len(),
+        seed_list.join(", "),
+    )
 }
 
 /// Runs our MOPSO-CD on ZDT1, ZDT2, ZDT3 (30 variables) and DTLZ2 (3 objectives, 12
-/// variables) with each of `seeds`, and pymoo's MOPSO-CD and NSGA-II through
-/// `xtask/swarm/fronts.py` under the interpreter `python` (which needs numpy and pymoo) with
-/// the same seeds and number of evaluations, at the same time; returns a markdown section
-/// (a `###` heading, the setting, the table of hypervolumes — median / best / worst over the
-/// seeds, reference points (1, 1) and (1, 1, 1) — and the wall times).
+/// variables) with each of `seeds`, and, given an interpreter `python` (with numpy and pymoo),
+/// pymoo's MOPSO-CD and NSGA-II through `xtask/swarm/fronts.py` with the same seeds and
+/// number of evaluations, at the same time; returns a markdown section: a `###` heading, the
+/// setting, the table of hypervolumes (median / best / worst over the seeds, reference points
+/// (1, 1) and (1, 1, 1)) and the wall times. Without `python` the pymoo columns say "not run".
 ///
 /// Our runs go to the current rayon pool, one run per task (each run serial and bit-identical
 /// anywhere).
@@ -319,9 +359,11 @@ fn collect_pymoo(
 /// # Errors
 /// If `python` cannot run the script, the script fails or prints something else than its
 /// JSON, or a run or a hypervolume fails.
-pub(crate) fn section(python: &Path, seeds: &[u64]) -> Result<String, Error> {
+pub(crate) fn section(python: Option<&Path>, seeds: &[u64]) -> Result<String, Error> {
     let start = Instant::now();
-    let child = spawn_pymoo(python, seeds)?;
+    let child = python
+        .map(|python| spawn_pymoo(python, seeds))
+        .transpose()?;
     let jobs: Vec<(Front, u64)> = Front::ALL
         .iter()
         .flat_map(|&front| seeds.iter().map(move |&seed| (front, seed)))
@@ -331,33 +373,16 @@ pub(crate) fn section(python: &Path, seeds: &[u64]) -> Result<String, Error> {
         .map(|&(front, seed)| ours(front, seed))
         .collect::<Result<_, _>>()?;
     let ours_seconds = start.elapsed().as_secs_f64();
-    let (theirs, mopso_cd, version, pymoo_seconds) = collect_pymoo(child)?;
+    let pymoo = child.map(collect_pymoo).transpose()?;
     let total_seconds = start.elapsed().as_secs_f64();
 
     let mut out = String::new();
     let _ = writeln!(out, "### Multi-objective fronts: MOPSO-CD beside pymoo\n");
-    let _ = writeln!(
-        out,
-        "Hypervolume (exact, `pso::hypervolume`, larger is better) of the final non-dominated \
-         set against the reference point (1, 1) or (1, 1, 1): median / best / worst over {} \
-         seeds ({}). Every algorithm has a population of {SWARM} and the same budget of \
-         evaluations. This crate's `pso::Mopso` (MOPSO-CD, Raquel and Naval 2005): archive \
-         {ARCHIVE}, G_max = {GENERATIONS}, C1 = C2 = 1.4, inertia 0.9 → 0.4 (Eq. 13), \
-         v_max = {VELOCITY_FRACTION} of each range, clamp at the bounds, mutation rate 0.5. \
-         pymoo {version} at its defaults otherwise: MOPSO-CD \
-         (`pymoo.algorithms.moo.mopso_cd`, w = 0.6, c1 = c2 = 2, v_max = 0.5 of each range, \
-         archive {ARCHIVE}; no mutation) and NSGA-II (SBX and polynomial mutation). The last \
-         column is the true front's hypervolume: exact for ZDT1 (2/3), ZDT2 (1/3) and DTLZ2 \
-         (1 − π/6), measured on pymoo's sample of 2000 points for ZDT3; a front of 100 \
-         points stays somewhat below it.\n",
-        seeds.len(),
-        seeds
-            .iter()
-            .map(u64::to_string)
-            .collect::<Vec<_>>()
-            .join(", "),
-    );
-    if let Err(why) = &mopso_cd {
+    let _ = writeln!(out, "{}", setting(seeds, pymoo.as_ref()));
+    if let Some(Pymoo {
+        mopso_cd: Err(why), ..
+    }) = &pymoo
+    {
         let _ = writeln!(out, "pymoo's MOPSO-CD is missing: {why}.\n");
     }
     let _ = writeln!(
@@ -365,7 +390,7 @@ pub(crate) fn section(python: &Path, seeds: &[u64]) -> Result<String, Error> {
         "| problem | variables | evaluations | pso MOPSO-CD | pymoo MOPSO-CD | pymoo NSGA-II | true front |"
     );
     let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|---:|");
-    for (i, (front, theirs)) in Front::ALL.iter().zip(&theirs).enumerate() {
+    for (i, front) in Front::ALL.iter().enumerate() {
         let mine = results
             .get(i * seeds.len()..(i + 1) * seeds.len())
             .unwrap_or_default();
@@ -374,32 +399,46 @@ pub(crate) fn section(python: &Path, seeds: &[u64]) -> Result<String, Error> {
             evaluations: mine.iter().map(|r| r.1).collect(),
         };
         let mut evaluations = mine.evaluations();
-        for (name, runs) in [
-            ("pymoo MOPSO-CD", &theirs.mopso_cd),
-            ("NSGA-II", &theirs.nsga2),
-        ] {
-            if !runs.evaluations.is_empty() && runs.evaluations() != evaluations {
-                let _ = write!(evaluations, " ({name}: {})", runs.evaluations());
+        let theirs = pymoo.as_ref().and_then(|p| p.problems.get(i));
+        if let Some(theirs) = theirs {
+            for (name, runs) in [
+                ("pymoo MOPSO-CD", &theirs.mopso_cd),
+                ("NSGA-II", &theirs.nsga2),
+            ] {
+                if !runs.evaluations.is_empty() && runs.evaluations() != evaluations {
+                    let _ = write!(evaluations, " ({name}: {})", runs.evaluations());
+                }
             }
         }
-        let pymoo_mopso = match &mopso_cd {
-            Ok(()) => theirs.mopso_cd.summary(),
-            Err(_) => "not in this pymoo".to_owned(),
+        let (pymoo_mopso, nsga2) = match (&pymoo, theirs) {
+            (Some(p), Some(theirs)) => (
+                match p.mopso_cd {
+                    Ok(()) => theirs.mopso_cd.summary(),
+                    Err(_) => "not in this pymoo".to_owned(),
+                },
+                theirs.nsga2.summary(),
+            ),
+            _ => ("not run".to_owned(), "not run".to_owned()),
         };
+        let true_front = theirs
+            .map(|t| t.front)
+            .or(front.exact_hypervolume())
+            .map_or_else(|| "—".to_owned(), |hv| format!("{hv:.4}"));
         let _ = writeln!(
             out,
-            "| {} | {} | {evaluations} | {} | {pymoo_mopso} | {} | {:.4} |",
+            "| {} | {} | {evaluations} | {} | {pymoo_mopso} | {nsga2} | {true_front} |",
             front.name().to_uppercase(),
             front.variables(),
             mine.summary(),
-            theirs.nsga2.summary(),
-            theirs.front,
         );
     }
+    let theirs = pymoo.as_ref().map_or_else(String::new, |p| {
+        format!(", pymoo's (one process, beside them) {:.1} s", p.seconds)
+    });
     let _ = writeln!(
         out,
         "\nWall time: {total_seconds:.1} s in all; this crate's {} runs {ours_seconds:.1} s on \
-         {} rayon threads, pymoo's (one process, beside them) {pymoo_seconds:.1} s.",
+         {} rayon threads{theirs}.",
         jobs.len(),
         rayon::current_num_threads(),
     );
