@@ -259,7 +259,7 @@ pub enum PsoError {
         /// The objective count of the problem ([`crate::MultiFitness::objective_count`]).
         problem: usize,
     },
-    /// The reference point of [`crate::hypervolume`] is empty or not finite.
+    /// The reference point of [`crate::hypervolume()`] is empty or not finite.
     #[error(
         "the hypervolume reference point {reference:?} is empty or has a NaN or infinite \
          coordinate: give one finite coordinate per objective"
@@ -268,7 +268,7 @@ pub enum PsoError {
         /// The reference point given.
         reference: Vec<f64>,
     },
-    /// A point given to [`crate::hypervolume`] has another length than the reference point, a
+    /// A point given to [`crate::hypervolume()`] has another length than the reference point, a
     /// NaN, or a coordinate of `−∞`.
     #[error(
         "hypervolume point {index} ({point:?}) is invalid for a reference point of {expected} \

@@ -116,11 +116,11 @@ pub struct MopsoResult {
 }
 
 impl MopsoResult {
-    /// The hypervolume ([`crate::hypervolume`]) of the feasible solutions of the front against
+    /// The hypervolume ([`crate::hypervolume()`]) of the feasible solutions of the front against
     /// `reference`.
     ///
     /// # Errors
-    /// As [`crate::hypervolume`].
+    /// As [`crate::hypervolume()`].
     pub fn hypervolume(&self, reference: &[f64]) -> Result<f64, PsoError> {
         let points: Vec<&[f64]> = self
             .front

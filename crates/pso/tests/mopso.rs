@@ -4,8 +4,8 @@
 use std::convert::Infallible;
 
 use pso::{
-    Config, Mopso, MopsoConfig, MopsoGeneration, MopsoObserver, MopsoResult, MopsoState,
-    MultiFitness, Objectives, Parallelism, PsoError, hypervolume,
+    Config, Mopso, MopsoConfig, MopsoGeneration, MopsoObserver, MopsoResult, MultiFitness,
+    Objectives, Parallelism, PsoError, hypervolume,
 };
 
 use crate::common::{Failure, on_threads};
@@ -180,13 +180,15 @@ fn runs_are_bit_identical_on_any_pool_and_parallelism() {
 }
 
 /// Keeps the state after generation `at`.
+#[cfg(feature = "serde")]
 struct Keep {
     at: usize,
-    state: Option<MopsoState>,
+    state: Option<pso::MopsoState>,
 }
 
+#[cfg(feature = "serde")]
 impl MopsoObserver for Keep {
-    fn observe_state(&mut self, state: &MopsoState) {
+    fn observe_state(&mut self, state: &pso::MopsoState) {
         if state.generation() == self.at {
             self.state = Some(state.clone());
         }
@@ -206,7 +208,7 @@ fn checkpoint_and_resume_is_the_uninterrupted_run() {
         let (full_trace, keep) = observers;
         let state = keep.state.unwrap();
         let json = serde_json::to_string(&state).unwrap();
-        let restored: MopsoState = serde_json::from_str(&json).unwrap();
+        let restored: pso::MopsoState = serde_json::from_str(&json).unwrap();
         assert_eq!(serde_json::to_string(&restored).unwrap(), json);
         let mut trace = Trace::default();
         let resumed = on_threads(2, || mopso.resume(restored, &zdt1, &mut trace)).unwrap();
@@ -226,7 +228,7 @@ fn corrupted_checkpoints_are_typed_errors() {
     let corrupt = |edit: &dyn Fn(&mut serde_json::Value)| {
         let mut value = json.clone();
         edit(&mut value);
-        serde_json::from_value::<MopsoState>(value)
+        serde_json::from_value::<pso::MopsoState>(value)
             .unwrap_err()
             .to_string()
     };
@@ -239,7 +241,7 @@ fn corrupted_checkpoints_are_typed_errors() {
     let message = corrupt(&|v| v["format"] = 99.into());
     assert!(message.contains("format"), "{message}");
     // A state of another configuration or problem.
-    let state: MopsoState = serde_json::from_value(json.clone()).unwrap();
+    let state: pso::MopsoState = serde_json::from_value(json.clone()).unwrap();
     let other = Mopso::new(
         MopsoConfig::new(zdt1_config(Parallelism::Serial).config().clone(), 41).unwrap(),
     );
