@@ -179,6 +179,57 @@ fn runs_are_bit_identical_on_any_pool_and_parallelism() {
     }
 }
 
+/// ZDT1 made costly (a spin of about 20 µs per evaluation), so that `Parallelism::Auto` goes
+/// to a pool of two threads.
+fn slow_zdt1(x: &[f64]) -> [f64; 2] {
+    let start = std::time::Instant::now();
+    while start.elapsed() < std::time::Duration::from_micros(20) {
+        std::hint::spin_loop();
+    }
+    zdt1(x)
+}
+
+#[test]
+fn auto_goes_parallel_for_a_costly_problem_with_the_same_bits() {
+    /// Which generations went to the pool.
+    #[derive(Default)]
+    struct Paths(Vec<bool>, Trace);
+    impl MopsoObserver for Paths {
+        fn observe_generation(&mut self, g: &MopsoGeneration<'_>) {
+            self.0.push(g.parallel);
+            self.1.observe_generation(g);
+        }
+    }
+    let config = |parallelism| {
+        let config = Config::builder(vec![(0.0, 1.0); 30])
+            .swarm_size(24)
+            .max_generations(8)
+            .seed(9)
+            .parallelism(parallelism)
+            .build()
+            .unwrap();
+        MopsoConfig::new(config, 24).unwrap()
+    };
+    let run = |parallelism| {
+        on_threads(2, || {
+            let mut paths = Paths::default();
+            let result = Mopso::new(config(parallelism))
+                .run(&slow_zdt1, &mut paths)
+                .unwrap();
+            (bits(&result), paths)
+        })
+    };
+    let (auto, auto_paths) = run(Parallelism::Auto);
+    let (serial, serial_paths) = run(Parallelism::Serial);
+    assert_eq!(auto, serial);
+    assert_eq!(auto_paths.1, serial_paths.1);
+    // Generation 0 has no measurement yet and runs serially; every later one costs about
+    // 24 · 20 µs, far above the threshold.
+    assert!(!auto_paths.0[0]);
+    assert!(auto_paths.0[1..].iter().all(|p| *p), "{:?}", auto_paths.0);
+    assert!(serial_paths.0.iter().all(|p| !*p));
+}
+
 /// Keeps the state after generation `at`.
 #[cfg(feature = "serde")]
 struct Keep {
