@@ -4,8 +4,8 @@
 use std::convert::Infallible;
 
 use pso::{
-    Config, Mopso, MopsoConfig, MopsoGeneration, MopsoObserver, MopsoResult, MopsoState,
-    MultiFitness, Objectives, Parallelism, PsoError, hypervolume,
+    Config, Mopso, MopsoConfig, MopsoGeneration, MopsoObserver, MopsoResult, MultiFitness,
+    Objectives, Parallelism, PsoError, hypervolume,
 };
 
 use crate::common::{Failure, on_threads};
@@ -179,14 +179,67 @@ fn runs_are_bit_identical_on_any_pool_and_parallelism() {
     }
 }
 
-/// Keeps the state after generation `at`.
-struct Keep {
-    at: usize,
-    state: Option<MopsoState>,
+/// ZDT1 made costly (a spin of about 20 µs per evaluation), so that `Parallelism::Auto` goes
+/// to a pool of two threads.
+fn slow_zdt1(x: &[f64]) -> [f64; 2] {
+    let start = std::time::Instant::now();
+    while start.elapsed() < std::time::Duration::from_micros(20) {
+        std::hint::spin_loop();
+    }
+    zdt1(x)
 }
 
+#[test]
+fn auto_goes_parallel_for_a_costly_problem_with_the_same_bits() {
+    /// Which generations went to the pool.
+    #[derive(Default)]
+    struct Paths(Vec<bool>, Trace);
+    impl MopsoObserver for Paths {
+        fn observe_generation(&mut self, g: &MopsoGeneration<'_>) {
+            self.0.push(g.parallel);
+            self.1.observe_generation(g);
+        }
+    }
+    let config = |parallelism| {
+        let config = Config::builder(vec![(0.0, 1.0); 30])
+            .swarm_size(24)
+            .max_generations(8)
+            .seed(9)
+            .parallelism(parallelism)
+            .build()
+            .unwrap();
+        MopsoConfig::new(config, 24).unwrap()
+    };
+    let run = |parallelism| {
+        on_threads(2, || {
+            let mut paths = Paths::default();
+            let result = Mopso::new(config(parallelism))
+                .run(&slow_zdt1, &mut paths)
+                .unwrap();
+            (bits(&result), paths)
+        })
+    };
+    let (auto, auto_paths) = run(Parallelism::Auto);
+    let (serial, serial_paths) = run(Parallelism::Serial);
+    assert_eq!(auto, serial);
+    assert_eq!(auto_paths.1, serial_paths.1);
+    // Generation 0 has no measurement yet and runs serially; every later one costs about
+    // 24 · 20 µs, far above the threshold.
+    assert!(!auto_paths.0[0]);
+    assert!(auto_paths.0[1..].iter().all(|p| *p), "{:?}", auto_paths.0);
+    assert!(serial_paths.0.iter().all(|p| !*p));
+}
+
+/// Keeps the state after generation `at`.
+#[cfg(feature = "serde")]
+struct Keep {
+    at: usize,
+    state: Option<pso::MopsoState>,
+}
+
+#[cfg(feature = "serde")]
 impl MopsoObserver for Keep {
-    fn observe_state(&mut self, state: &MopsoState) {
+    fn observe_state(&mut self, state: &pso::MopsoState) {
         if state.generation() == self.at {
             self.state = Some(state.clone());
         }
@@ -206,7 +259,7 @@ fn checkpoint_and_resume_is_the_uninterrupted_run() {
         let (full_trace, keep) = observers;
         let state = keep.state.unwrap();
         let json = serde_json::to_string(&state).unwrap();
-        let restored: MopsoState = serde_json::from_str(&json).unwrap();
+        let restored: pso::MopsoState = serde_json::from_str(&json).unwrap();
         assert_eq!(serde_json::to_string(&restored).unwrap(), json);
         let mut trace = Trace::default();
         let resumed = on_threads(2, || mopso.resume(restored, &zdt1, &mut trace)).unwrap();
@@ -226,7 +279,7 @@ fn corrupted_checkpoints_are_typed_errors() {
     let corrupt = |edit: &dyn Fn(&mut serde_json::Value)| {
         let mut value = json.clone();
         edit(&mut value);
-        serde_json::from_value::<MopsoState>(value)
+        serde_json::from_value::<pso::MopsoState>(value)
             .unwrap_err()
             .to_string()
     };
@@ -239,7 +292,7 @@ fn corrupted_checkpoints_are_typed_errors() {
     let message = corrupt(&|v| v["format"] = 99.into());
     assert!(message.contains("format"), "{message}");
     // A state of another configuration or problem.
-    let state: MopsoState = serde_json::from_value(json.clone()).unwrap();
+    let state: pso::MopsoState = serde_json::from_value(json.clone()).unwrap();
     let other = Mopso::new(
         MopsoConfig::new(zdt1_config(Parallelism::Serial).config().clone(), 41).unwrap(),
     );
@@ -416,4 +469,76 @@ fn validation_errors_are_typed() {
         PsoError::RunFinished { generation: 10 }
     );
     assert_eq!(state.result(), mopso.run(&zdt1, &mut ()).unwrap());
+}
+
+#[cfg(feature = "serde")]
+mod fuzz {
+    use proptest::prelude::*;
+    use proptest::test_runner::RngSeed;
+    use pso::{Mopso, MopsoState, Parallelism};
+
+    use super::{Keep, zdt1, zdt1_config};
+
+    /// The numeric arrays and counters of a checkpoint.
+    const FIELDS: [&str; 16] = [
+        "positions",
+        "velocities",
+        "stream_positions",
+        "best_positions",
+        "best_objectives",
+        "best_violation",
+        "archive_positions",
+        "archive_objectives",
+        "archive_violations",
+        "generation",
+        "evaluations",
+        "failed",
+        "objective_count",
+        "constraint_count",
+        "solver_stream_position",
+        "format",
+    ];
+
+    fn checkpoint() -> serde_json::Value {
+        let mopso = Mopso::new(zdt1_config(Parallelism::Serial));
+        let mut keep = Keep {
+            at: 50,
+            state: None,
+        };
+        mopso.run(&zdt1, &mut keep).unwrap();
+        serde_json::to_value(keep.state.unwrap()).unwrap()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 64,
+            rng_seed: RngSeed::Fixed(0x3500_0035),
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        })]
+
+        /// A checkpoint with one number replaced by any `u64` (floats: any bit pattern)
+        /// deserializes to a typed error or to a state that resumes to the end: never a panic.
+        #[test]
+        fn corrupted_checkpoints_never_panic(
+            field in 0..FIELDS.len(),
+            index in any::<prop::sample::Index>(),
+            value in prop_oneof![any::<u64>(), Just(f64::NAN.to_bits()), Just(f64::INFINITY.to_bits()), 0u64..4],
+        ) {
+            let mut json = checkpoint();
+            let slot = &mut json[FIELDS[field]];
+            match slot.as_array_mut() {
+                Some(items) if !items.is_empty() => {
+                    let at = index.index(items.len());
+                    items[at] = value.into();
+                }
+                Some(_) => {}
+                None => *slot = value.into(),
+            }
+            if let Ok(state) = serde_json::from_value::<MopsoState>(json) {
+                let mopso = Mopso::new(zdt1_config(Parallelism::Serial));
+                let _ = mopso.resume(state, &zdt1, &mut ());
+            }
+        }
+    }
 }
