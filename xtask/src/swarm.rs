@@ -121,7 +121,9 @@ pub(crate) type Setting = (
     fn(&Problem, u64) -> Result<pso::Config, pso::PsoError>,
 );
 
-/// The `pso` settings measured, one column group each. A preset is one more entry.
+/// The `pso` settings measured, one column group each, in table order. A preset is one more
+/// entry, e.g. `("pso constrained", constrained)` with a `fn constrained` beside [`defaults`]
+/// that starts from `pso::Config::constrained(bounds)` with the same budget and seed.
 pub(crate) const PSO_SETTINGS: &[Setting] = &[("pso defaults", defaults)];
 
 /// The budget: candidates per generation.

@@ -15,7 +15,7 @@ g <= 0 and -1e-4 <= h <= 1e-4. A run's best is feasible when every g <= 0 and ev
 
 Usage: python reference.py --seeds 10 --workers 2 --problems g01,g02,...,welded-beam
 Output: {"versions": {...}, "settings": {...}, "runs": [{"problem", "seed", "f", "feasible",
-"nfev", "x", "polish", "seconds", "cpu_seconds"}, ...]}; a non-finite f is null; nfev counts the
+"violation" (the largest g or |h| - 1e-4, at least 0), "nfev", "x", "polish", "seconds", "cpu_seconds"}, ...]}; a non-finite f is null; nfev counts the
 points whose objective was evaluated, polish included. Errors: one line on stderr, exit 1.
 """
 
@@ -258,11 +258,14 @@ def run(task):
         F, G, H = problem.evaluate(x[None, :])
     f = float(F[0])
     feasible = bool(np.all(G <= 0) and np.all(np.abs(H) <= EQUALITY_TOLERANCE))
+    excess = np.concatenate([[0.0], G.ravel(), np.abs(H.ravel()) - EQUALITY_TOLERANCE])
+    violation = float(np.max(excess))
     return {
         "problem": name,
         "seed": seed,
         "f": f if math.isfinite(f) else None,
         "feasible": feasible,
+        "violation": violation if math.isfinite(violation) else None,
         "nfev": cached.evaluations,
         "x": [float(v) for v in x],
         "polish": polish,

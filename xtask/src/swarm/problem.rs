@@ -58,6 +58,20 @@ impl Problem {
         g.iter().all(|&v| v <= 0.0) && h.iter().all(|&v| v.abs() <= EQUALITY_TOLERANCE)
     }
 
+    /// The largest excess of a constraint at `x`: `max(0, g_j(x), |h_k(x)| − 1e-4)` (NaN when
+    /// a constraint is NaN). Zero exactly when [`Problem::is_feasible`] holds.
+    pub(crate) fn violation(&self, x: &[f64]) -> f64 {
+        let values = self.constraint_values(x);
+        let (g, h) = values.split_at(self.inequalities);
+        g.iter()
+            .copied()
+            .chain(h.iter().map(|v| v.abs() - EQUALITY_TOLERANCE))
+            .fold(
+                0.0,
+                |worst: f64, v| if v.is_nan() { f64::NAN } else { worst.max(v) },
+            )
+    }
+
     /// `|f − f*| <= 1e-6·|f*|` (absolute 1e-6 when `f* = 0`).
     pub(crate) fn within(&self, f: f64) -> bool {
         let scale = if self.optimum == 0.0 {
@@ -70,7 +84,7 @@ impl Problem {
 }
 
 /// A [`Problem`] as `pso` sees it. Until `pso` takes equality constraints, each `h_k(x) = 0`
-/// is handed over as the inequality `|h_k(x)| − 1e-4 <= 0`; [`AsFitness::constraints`] is the
+/// is handed over as the inequality `|h_k(x)| − 1e-4 <= 0`; its `constraints` method is the
 /// one place that does it, so switching to `pso`'s own equalities is one edit there (and one
 /// `equality_count` method).
 #[derive(Debug, Clone, Copy)]

@@ -32,6 +32,8 @@ struct ScriptRun {
     f: Option<f64>,
     /// Feasible by the script's own definitions and the CEC 2006 rule.
     feasible: bool,
+    /// The largest excess of a constraint by the script's definitions (`null` when NaN).
+    violation: Option<f64>,
     /// Objective evaluations, polish included.
     nfev: u64,
     /// The best point.
@@ -56,8 +58,12 @@ pub(crate) struct Reference {
     pub(crate) wall_seconds: f64,
     /// CPU seconds summed over the runs.
     pub(crate) cpu_seconds: f64,
-    /// Runs whose best point the Rust definitions judge differently (cost or feasibility).
+    /// Runs whose best point the Rust definitions judge differently (cost or feasibility
+    /// beyond rounding).
     pub(crate) disagreements: Vec<String>,
+    /// Per problem whose verdicts differ by rounding only (the same cost, a violation of at
+    /// most [`ROUNDING`] on either side): its name, the runs and the largest violation.
+    pub(crate) rounding: Vec<(String, usize, f64)>,
     /// Per problem with a failed polish: its name and the runs whose polish raised.
     pub(crate) failed_polish: Vec<(String, usize)>,
 }
@@ -101,6 +107,7 @@ pub(crate) fn run(
     let mut disagreements = Vec::new();
     let mut cpu_seconds = 0.0;
     let mut failed_polish: Vec<(String, usize)> = Vec::new();
+    let mut rounding: Vec<(String, usize, f64)> = Vec::new();
     for r in &parsed.runs {
         let p = names.iter().position(|&n| n == r.problem);
         let s = seeds.iter().position(|&s| s == r.seed);
@@ -118,8 +125,16 @@ pub(crate) fn run(
             }
         }
         let f = r.f.unwrap_or(f64::NAN);
-        if let Some(note) = disagreement(&problems[p], r, f) {
-            disagreements.push(note);
+        match judge(&problems[p], r, f) {
+            Judgement::Same => {}
+            Judgement::Rounding(v) => match rounding.iter_mut().find(|(n, _, _)| *n == r.problem) {
+                Some((_, k, worst)) => {
+                    *k += 1;
+                    *worst = worst.max(v);
+                }
+                None => rounding.push((r.problem.clone(), 1, v)),
+            },
+            Judgement::Different(note) => disagreements.push(note),
         }
         runs[p][s] = Some(Run {
             f,
@@ -157,15 +172,31 @@ pub(crate) fn run(
         wall_seconds,
         cpu_seconds,
         disagreements,
+        rounding,
         failed_polish,
     })
 }
 
-/// A note when the Rust definition of `problem` judges the script's best point `run` (cost
-/// `f` by the script) differently: another cost (beyond 1e-9 relative) or another verdict.
-fn disagreement(problem: &Problem, run: &ScriptRun, f: f64) -> Option<String> {
+/// A violation this small is rounding: the two implementations evaluate a constraint that is
+/// active at the point in another order of operations.
+pub(crate) const ROUNDING: f64 = 1e-9;
+
+/// How the Rust definitions judge a point of the script.
+#[derive(Debug, Clone, PartialEq)]
+enum Judgement {
+    /// The same cost (to 1e-9 relative) and the same verdict.
+    Same,
+    /// The same cost; the verdicts differ, but both violations are at most [`ROUNDING`]. Holds
+    /// the larger.
+    Rounding(f64),
+    /// Anything else, described.
+    Different(String),
+}
+
+/// The Rust definition of `problem` on the script's best point `run` (cost `f` by the script).
+fn judge(problem: &Problem, run: &ScriptRun, f: f64) -> Judgement {
     if run.x.len() != problem.dimension() {
-        return Some(format!(
+        return Judgement::Different(format!(
             "{} seed {}: the script's point has {} coordinates, not {}",
             problem.name,
             run.seed,
@@ -177,10 +208,16 @@ fn disagreement(problem: &Problem, run: &ScriptRun, f: f64) -> Option<String> {
     let feasible = problem.is_feasible(&run.x);
     let same_cost = (ours - f).abs() <= 1e-9 * f.abs().max(1.0) || (ours.is_nan() && f.is_nan());
     if same_cost && feasible == run.feasible {
-        return None;
+        return Judgement::Same;
     }
-    Some(format!(
-        "{} seed {}: the script's best has f = {f} ({}), the Rust definition gives {ours} ({})",
+    let violation = problem.violation(&run.x);
+    let theirs = run.violation.unwrap_or(f64::NAN);
+    if same_cost && violation <= ROUNDING && theirs <= ROUNDING {
+        return Judgement::Rounding(violation.max(theirs));
+    }
+    Judgement::Different(format!(
+        "{} seed {}: the script's best has f = {f} ({}, violation {theirs:e}), the Rust \
+         definition gives {ours} ({}, violation {violation:e})",
         problem.name,
         run.seed,
         verdict(run.feasible),

@@ -183,16 +183,27 @@ pub(crate) fn notes(
     }
     if let Some(reference) = reference {
         if reference.disagreements.is_empty() {
-            notes.push(
+            notes.push(format!(
                 "Every best point of scipy's runs, evaluated again with the Rust definitions, \
-                 has the same cost (to 1e-9) and the same feasibility."
-                    .to_owned(),
-            );
+                 has the same cost (to 1e-9 relative) and{} the same feasibility.",
+                if reference.rounding.is_empty() {
+                    ""
+                } else {
+                    ", up to the rounding below,"
+                }
+            ));
+        }
+        for (name, runs, worst) in &reference.rounding {
+            notes.push(format!(
+                "{name}: in {runs} runs scipy's best sits on an active constraint, which one \
+                 side evaluates to at most {worst:.1e} above 0 and the other to at most 0 \
+                 (another order of operations); the table keeps the script's verdict."
+            ));
         }
         for (name, runs) in &reference.failed_polish {
             notes.push(format!(
-                "scipy DE on {name}: its polish (trust-constr) raised in {runs} runs (a NaN \
-                 where a step left the domain); those runs keep the DE result."
+                "scipy DE on {name}: its polish (trust-constr) raised an error in {runs} runs, \
+                 which scipy's own `polish=True` would lose; the script keeps their DE result."
             ));
         }
         for d in &reference.disagreements {
@@ -243,7 +254,15 @@ fn budget(seeds: usize) -> String {
 fn readme_section(page: &Page<'_>) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "{START}");
-    let _ = writeln!(s, "{}\n", budget(page.seeds));
+    let _ = writeln!(
+        s,
+        "Seeds 1..={}; every run has {SWARM} × {} evaluations (scipy: a population of {SWARM}, \
+         `maxiter={GENERATIONS}`, plus its polish). Feasible: every g ≤ 0 and every \
+         |h| ≤ 1e-4 at the best point (`pso` receives each h = 0 as |h| − 1e-4 ≤ 0); median, \
+         best and worst over the feasible runs; within 1e-6: |median − f*| ≤ 1e-6·|f*|.\n",
+        page.seeds,
+        GENERATIONS + 1
+    );
     for line in page.table {
         let _ = writeln!(s, "{line}");
     }
