@@ -5,8 +5,8 @@
 //! Each problem runs over the seeds 1..=10 with the same budget: a swarm of `m = 30` and
 //! `G_max = 999`, so 30 × 1000 swarm evaluations per run (generation 0, then 999 updates),
 //! first with [`Config::builder`]'s defaults (Deb's rules), then with [`Config::constrained`]
-//! (violation scaling, the ε-constrained method and a COBYLA polish, whose evaluations are
-//! added and reported). The table gives the median and the best of the best feasible costs over
+//! (a wider velocity limit, reflection at the bounds, violation scaling, the ε-constrained
+//! method and a COBYLA polish, whose evaluations are added and reported). The table gives the median and the best of the best feasible costs over
 //! the seeds, the runs whose best is feasible, and the runs within 1e-6 (relative) of the
 //! known optimum.
 //!

@@ -277,17 +277,27 @@ impl Config {
     /// rule of the CEC 2006 suite.
     pub const EQUALITY_TOLERANCE: f64 = 1e-4;
 
-    /// The preset for constrained problems: [`Config::builder`]'s settings plus per-constraint
-    /// violation scaling ([`ConfigBuilder::violation_scaling`]), the ε-constrained method with
+    /// The preset for constrained problems: [`Config::builder`]'s settings with a wider
+    /// velocity limit ([`Config::CONSTRAINED_VELOCITY_FRACTION`] of each range) and
+    /// [`Boundary::Reflect`] at the bounds, plus per-constraint violation scaling
+    /// ([`ConfigBuilder::violation_scaling`]), the ε-constrained method with
     /// [`EpsilonLevel::CONSTRAINED`] ([`ConfigBuilder::epsilon_level`]) and a COBYLA polish of
     /// the best at the end ([`ConfigBuilder::polish`], [`Config::CONSTRAINED_POLISH`]
     /// evaluations). Every setting can still be changed on the returned builder.
+    ///
+    /// Reflection keeps a particle that hits a bound moving back into the box, where clamping
+    /// stops it on the wall (Helwig, Branke & Mostaghim, "Experimental analysis of bound
+    /// handling techniques in particle swarm optimization", IEEE TEVC 17(2), 2013, find
+    /// clamping-type strategies trap swarms at the bounds); the optima of constrained problems
+    /// often lie near a bound, and swarms that clamp gather there at infeasible corners.
     ///
     /// Measured on the CEC 2006 suite and two engineering problems against scipy's
     /// differential evolution by `cargo xtask swarm` (the crate README's "Constraints"
     /// section). The paper's tuning uses [`Config::paper`], not this preset.
     pub fn constrained(bounds: impl IntoIterator<Item = (f64, f64)>) -> ConfigBuilder {
         Config::builder(bounds)
+            .velocity_fraction(Config::CONSTRAINED_VELOCITY_FRACTION)
+            .boundary(Boundary::Reflect)
             .violation_scaling(true)
             .epsilon_level(EpsilonLevel::CONSTRAINED)
             .polish(Config::CONSTRAINED_POLISH)
@@ -295,6 +305,13 @@ impl Config {
 
     /// The polish budget of [`Config::constrained`]: 2000 evaluations.
     pub const CONSTRAINED_POLISH: usize = 2000;
+
+    /// The velocity limit of [`Config::constrained`]: `|v| <= 30 %` of each range. With
+    /// [`Boundary::Reflect`] and 30 particles × 1000 generations, seeds 1–30, `cargo xtask
+    /// swarm` put the median within 1e-6 of f* on 19 of its 26 problems at 10 % with clamping
+    /// (the paper's setting), 20 at 30 % with reflection, and 20 at 40, 50 and 70 % (seeds
+    /// 1–10), with every run feasible on 20 problems at 10 % and 23 at 30 %.
+    pub const CONSTRAINED_VELOCITY_FRACTION: f64 = 0.3;
 
     /// The paper's configuration (SPEC §5) over `bounds`; see [`Config::builder`].
     ///

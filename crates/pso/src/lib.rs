@@ -170,7 +170,10 @@
 //! its result.
 //!
 //! **The preset.** [`Config::constrained`] turns on all three (ε level
-//! [`EpsilonLevel::CONSTRAINED`], a polish of [`Config::CONSTRAINED_POLISH`] evaluations).
+//! [`EpsilonLevel::CONSTRAINED`], a polish of [`Config::CONSTRAINED_POLISH`] evaluations),
+//! and widens the velocity limit to [`Config::CONSTRAINED_VELOCITY_FRACTION`] of each range
+//! with [`Boundary::Reflect`] at the bounds, so the swarm does not gather at infeasible
+//! corners.
 //! The crate README's "Constraints" section has its results on the CEC 2006 suite against
 //! scipy's differential evolution (`cargo xtask swarm`). [`Config::builder`]'s defaults
 //! (Deb's rules, no scaling, no polish) stay the paper's Algorithm 1, bit for bit.

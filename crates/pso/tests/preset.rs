@@ -83,7 +83,7 @@ fn preset_results_are_pinned_and_thread_count_free() {
 }
 
 /// `best_fitness` of `preset_results_are_pinned_and_thread_count_free`.
-const PINNED_G06_SEED_3: u64 = 13887748646845015748;
+const PINNED_G06_SEED_3: u64 = 13887748646845011423;
 
 #[test]
 fn equality_constraints_hold_within_their_tolerance() {
