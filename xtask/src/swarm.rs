@@ -14,6 +14,7 @@
 
 mod cec2006;
 mod engineering;
+mod fronts;
 mod problem;
 pub(crate) mod python;
 mod reference;
@@ -121,10 +122,11 @@ pub(crate) type Setting = (
     fn(&Problem, u64) -> Result<pso::Config, pso::PsoError>,
 );
 
-/// The `pso` settings measured, one column group each, in table order. A preset is one more
-/// entry, e.g. `("pso constrained", constrained)` with a `fn constrained` beside [`defaults`]
-/// that starts from `pso::Config::constrained(bounds)` with the same budget and seed.
-pub(crate) const PSO_SETTINGS: &[Setting] = &[("pso defaults", defaults)];
+/// The `pso` settings measured, one column group each, in table order.
+pub(crate) const PSO_SETTINGS: &[Setting] = &[
+    ("pso defaults", defaults),
+    ("pso constrained preset", constrained),
+];
 
 /// The budget: candidates per generation.
 pub(crate) const SWARM: usize = 30;
@@ -134,6 +136,17 @@ pub(crate) const GENERATIONS: usize = 999;
 /// The crate's defaults with the benchmark's budget and the seed.
 fn defaults(problem: &Problem, seed: u64) -> Result<pso::Config, pso::PsoError> {
     pso::Config::builder(problem.bounds.iter().copied())
+        .swarm_size(SWARM)
+        .max_generations(GENERATIONS)
+        .seed(seed)
+        .build()
+}
+
+/// `pso::Config::constrained` (velocities to 30 % of the range, reflection at the bounds,
+/// violation scaling, the ε level, the COBYLA polish) with the
+/// benchmark's budget and the seed; the polish's evaluations come on top.
+fn constrained(problem: &Problem, seed: u64) -> Result<pso::Config, pso::PsoError> {
+    pso::Config::constrained(problem.bounds.iter().copied())
         .swarm_size(SWARM)
         .max_generations(GENERATIONS)
         .seed(seed)
@@ -219,6 +232,13 @@ pub fn run(args: &SwarmArgs, progress: &mut dyn FnMut(&str)) -> Result<SwarmRepo
         columns.push(reference.column.clone());
         Some(reference)
     };
+    progress("multiple objectives: ZDT1–3 and DTLZ2 against pymoo's MOPSO-CD and NSGA-II");
+    let interpreter = if args.no_python {
+        None
+    } else {
+        Some(python::python(&root)?)
+    };
+    let fronts = fronts::section(interpreter.as_deref(), &seeds)?;
     let table = report::table(&problems, &columns);
     let notes = report::notes(&problems, &columns, reference.as_ref());
     let mut written = Vec::new();
@@ -231,6 +251,7 @@ pub fn run(args: &SwarmArgs, progress: &mut dyn FnMut(&str)) -> Result<SwarmRepo
             notes: &notes,
             reference: reference.as_ref(),
             rust_seconds,
+            fronts: &fronts,
         };
         written = report::write(&root, &page)?;
     }
@@ -294,22 +315,19 @@ mod tests {
         }
     }
 
-    /// The adapter turns each equality into `|h| − 1e-4 <= 0` and keeps the inequalities.
+    /// The adapter hands the raw values to `pso`, the equalities last and counted as such.
     #[test]
-    fn the_adapter_hands_equalities_to_pso_as_inequalities() {
+    fn the_adapter_hands_equalities_to_pso_as_equalities() {
         use pso::Fitness;
         let problems = suite();
         let g05 = problems.iter().find(|p| p.name == "g05").unwrap();
         let fitness = AsFitness(g05);
         assert_eq!(fitness.constraint_count(), 5);
+        assert_eq!(fitness.equality_count(), 3);
         let x = g05.solution;
-        let raw = g05.constraint_values(x);
         let mut values = vec![0.0; 5];
         fitness.constraints(x, &mut values).unwrap();
-        assert_eq!(values[..2], raw[..2]);
-        for k in 2..5 {
-            assert_eq!(values[k], raw[k].abs() - EQUALITY_TOLERANCE);
-        }
+        assert_eq!(values, g05.constraint_values(x));
     }
 
     /// The quick run without Python: every problem gets one run per seed and a table row.

@@ -83,10 +83,9 @@ impl Problem {
     }
 }
 
-/// A [`Problem`] as `pso` sees it. Until `pso` takes equality constraints, each `h_k(x) = 0`
-/// is handed over as the inequality `|h_k(x)| − 1e-4 <= 0`; its `constraints` method is the
-/// one place that does it, so switching to `pso`'s own equalities is one edit there (and one
-/// `equality_count` method).
+/// A [`Problem`] as `pso` sees it: the inequalities `g_j`, then the equalities `h_k` as
+/// `pso`'s equality constraints (`Fitness::equality_count`), satisfied at `|h_k| <= 1e-4`,
+/// `pso`'s default tolerance and the CEC 2006 rule.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct AsFitness<'a>(pub(crate) &'a Problem);
 
@@ -101,11 +100,12 @@ impl pso::Fitness for AsFitness<'_> {
         self.0.inequalities + self.0.equalities
     }
 
+    fn equality_count(&self) -> usize {
+        self.0.equalities
+    }
+
     fn constraints(&self, x: &[f64], values: &mut [f64]) -> Result<(), Infallible> {
         (self.0.constraints)(x, values);
-        for h in &mut values[self.0.inequalities..] {
-            *h = h.abs() - EQUALITY_TOLERANCE;
-        }
         Ok(())
     }
 }

@@ -12,6 +12,10 @@ use crate::{Error, output};
 pub(crate) const START: &str = "<!-- swarm:constrained:start -->";
 /// The marker after it.
 pub(crate) const END: &str = "<!-- swarm:constrained:end -->";
+/// The markers of the multi-objective table in the README.
+const FRONTS_START: &str = "<!-- swarm:fronts:start -->";
+/// Its end marker.
+const FRONTS_END: &str = "<!-- swarm:fronts:end -->";
 
 /// One solver on one problem, over its seeds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -230,6 +234,8 @@ pub(crate) struct Page<'a> {
     pub(crate) reference: Option<&'a Reference>,
     /// Wall time of the `pso` runs, seconds.
     pub(crate) rust_seconds: f64,
+    /// The multi-objective section (`fronts::section`).
+    pub(crate) fronts: &'a str,
 }
 
 /// The budget sentence shared by the README and the document.
@@ -258,7 +264,7 @@ fn readme_section(page: &Page<'_>) -> String {
         s,
         "Seeds 1..={}; every run has {SWARM} × {} evaluations (scipy: a population of {SWARM}, \
          `maxiter={GENERATIONS}`, plus its polish). Feasible: every g ≤ 0 and every \
-         |h| ≤ 1e-4 at the best point (`pso` receives each h = 0 as |h| − 1e-4 ≤ 0); median, \
+         |h| ≤ 1e-4 at the best point (`pso` receives each h as an equality, |h| ≤ 1e-4); median, \
          best and worst over the feasible runs; within 1e-6: |median − f*| ≤ 1e-6·|f*|.\n",
         page.seeds,
         GENERATIONS + 1
@@ -365,12 +371,27 @@ fn document(page: &Page<'_>) -> String {
 pub(crate) fn write(root: &Path, page: &Page<'_>) -> Result<Vec<PathBuf>, Error> {
     let readme = root.join("crates").join("pso").join("README.md");
     let text = std::fs::read_to_string(&readme).map_err(|e| Error::io(&readme, e))?;
-    output::write_bytes(
-        &readme,
-        replace_section(&text, &readme_section(page)).as_bytes(),
-    )?;
+    let text = replace_section(&text, &readme_section(page));
+    let fronts = format!("{FRONTS_START}\n{}\n{FRONTS_END}", page.fronts.trim());
+    let text = match (text.find(FRONTS_START), text.find(FRONTS_END)) {
+        (Some(start), Some(end)) if start < end => format!(
+            "{}{fronts}{}",
+            &text[..start],
+            &text[end + FRONTS_END.len()..]
+        ),
+        _ => format!(
+            "{}\n\n## Multiple objectives\n\n{fronts}\n",
+            text.trim_end()
+        ),
+    };
+    output::write_bytes(&readme, text.as_bytes())?;
     let docs = root.join("docs").join("SWARM.md");
-    output::write_bytes(&docs, document(page).as_bytes())?;
+    let document = format!(
+        "{}\n\n## Multiple objectives\n\n{}\n",
+        document(page).trim_end(),
+        page.fronts.trim()
+    );
+    output::write_bytes(&docs, document.as_bytes())?;
     Ok(vec![readme, docs])
 }
 
