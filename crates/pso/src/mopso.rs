@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use crate::archive::{
     Archive, Candidate, crowding_distances, dominates, least_crowded_first, tenth,
 };
-use crate::solver::violation;
+use crate::solver::{clamp_at, draw, move_dimension, reflect_at, unit_converted, violation};
 use crate::stream::{Portable, Stream};
 use crate::{Batch, Boundary, Config, Inertia, MultiFitness, Parallelism, PsoError};
 
@@ -281,10 +281,7 @@ impl<E> Scratch<E> {
 /// `StandardUniform` of the 64-bit draw (its top 53 bits times `2^-53`).
 #[inline]
 pub(crate) fn unit_of(pair: &[u32]) -> f64 {
-    let low = pair.first().copied().map_or(0, u64::from);
-    let high = pair.get(1).copied().map_or(0, u64::from);
-    let word = low | (high << 32);
-    (1.0 / (1u64 << 53) as f64) * (word >> 11) as f64
+    unit_converted(draw(pair))
 }
 
 /// The next uniform draw in `[0, 1)` of `rng` (two words).
@@ -411,23 +408,18 @@ fn move_particle(
             step.archive.position_of(step.leaders[pick])
         }
     };
+    let bound = match step.boundary {
+        Boundary::Clamp => clamp_at,
+        Boundary::Reflect => reflect_at,
+    };
     for (j, draws) in dimension_words.chunks_exact(4).enumerate() {
-        let (r1, r2) = (unit_of(&draws[..2]), unit_of(&draws[2..]));
-        let (x0, v0) = (x[j], v[j]);
-        // Eq. (11), then |v| <= v_max.
-        let vel = step.inertia * v0 + step.c1 * r1 * (p[j] - x0) + step.c2 * r2 * (g[j] - x0);
-        let v_max = step.velocity_max[j];
-        let vel = vel.clamp(-v_max, v_max);
-        // Eq. (12), then the position bounds.
-        let (lo, hi) = (step.lower[j], step.upper[j]);
-        let pos = x0 + vel;
-        (x[j], v[j]) = match step.boundary {
-            Boundary::Reflect if pos < lo => ((2.0 * lo - pos).min(hi), -vel),
-            Boundary::Reflect if pos > hi => ((2.0 * hi - pos).max(lo), -vel),
-            _ if pos < lo => (lo, 0.0),
-            _ if pos > hi => (hi, 0.0),
-            _ => (pos, vel),
-        };
+        (x[j], v[j]) = move_dimension(
+            (x[j], v[j], p[j], g[j]),
+            (step.lower[j], step.upper[j], step.velocity_max[j]),
+            (unit_of(&draws[..2]), unit_of(&draws[2..])),
+            [step.inertia, step.c1, step.c2],
+            &bound,
+        );
     }
     if let Some(factor) = step.mutation
         && unit_of(&mutation_draws[..2]) < factor

@@ -1272,13 +1272,13 @@ fn unit(word: u64) -> f64 {
 
 /// [`unit()`] with the integer conversion: `StandardUniform`'s own formula.
 #[inline(always)]
-fn unit_converted(word: u64) -> f64 {
+pub(crate) fn unit_converted(word: u64) -> f64 {
     (1.0 / (1u64 << 53) as f64) * (word >> 11) as f64
 }
 
 /// The 64-bit draw of two consecutive words of a stream, the first one low (`next_u64`).
 #[inline(always)]
-fn draw(pair: &[u32]) -> u64 {
+pub(crate) fn draw(pair: &[u32]) -> u64 {
     u64::from(pair[0]) | (u64::from(pair[1]) << 32)
 }
 
@@ -1349,15 +1349,7 @@ fn update_particle(
             rng,
             update,
             isa,
-            |pos, vel, lo, hi| {
-                let below = pos < lo;
-                let above = pos > hi;
-                // Selects without control flow, so that a block's lanes vectorize.
-                let x = if above { hi } else { pos };
-                let x = if below { lo } else { x };
-                let v = if below | above { 0.0 } else { vel };
-                (x, v)
-            },
+            clamp_at,
         ),
         Boundary::Reflect => update_within(
             position,
@@ -1366,18 +1358,35 @@ fn update_particle(
             rng,
             update,
             isa,
-            |pos, vel, lo, hi| {
-                let below = pos < lo;
-                let above = pos > hi;
-                let low = (2.0 * lo - pos).min(hi);
-                let high = (2.0 * hi - pos).max(lo);
-                let x = if above { high } else { pos };
-                let x = if below { low } else { x };
-                let v = if below | above { -vel } else { vel };
-                (x, v)
-            },
+            reflect_at,
         ),
     }
+}
+
+/// [`Boundary::Clamp`] for one dimension: a position past a bound stops there with velocity
+/// 0. Selects without control flow, so that a block's lanes vectorize.
+#[inline(always)]
+pub(crate) fn clamp_at(pos: f64, vel: f64, lo: f64, hi: f64) -> (f64, f64) {
+    let below = pos < lo;
+    let above = pos > hi;
+    let x = if above { hi } else { pos };
+    let x = if below { lo } else { x };
+    let v = if below | above { 0.0 } else { vel };
+    (x, v)
+}
+
+/// [`Boundary::Reflect`] for one dimension: a position past a bound is mirrored back inside
+/// (clamped at the opposite bound if it overshoots) and the velocity reverses.
+#[inline(always)]
+pub(crate) fn reflect_at(pos: f64, vel: f64, lo: f64, hi: f64) -> (f64, f64) {
+    let below = pos < lo;
+    let above = pos > hi;
+    let low = (2.0 * lo - pos).min(hi);
+    let high = (2.0 * hi - pos).max(lo);
+    let x = if above { high } else { pos };
+    let x = if below { low } else { x };
+    let v = if below | above { -vel } else { vel };
+    (x, v)
 }
 
 /// [`update_particle`] with the position bound `bound(position, velocity, lower, upper)`, which
@@ -1561,6 +1570,25 @@ fn update_one(
         }
     };
     let (r1, r2) = (unit(draw(&words[..2])), unit(draw(&words[2..4])));
+    move_dimension(
+        (x0, v0, p, g),
+        (lo, hi, v_max),
+        (r1, r2),
+        [inertia, c1, c2],
+        bound,
+    )
+}
+
+/// Eqs. (11) and (12) and the bounds for one dimension with its draws `(r1, r2)`: the law of
+/// the particle move, shared by [`Pso`] and [`crate::Mopso`] (whose `g` is its leader).
+#[inline(always)]
+pub(crate) fn move_dimension(
+    (x0, v0, p, g): (f64, f64, f64, f64),
+    (lo, hi, v_max): (f64, f64, f64),
+    (r1, r2): (f64, f64),
+    [inertia, c1, c2]: [f64; 3],
+    bound: &impl Fn(f64, f64, f64, f64) -> (f64, f64),
+) -> (f64, f64) {
     // Eq. (11) with χ1 = C1·r1, χ2 = C2·r2.
     let vel = inertia * v0 + c1 * r1 * (p - x0) + c2 * r2 * (g - x0);
     // `vel.clamp(-v_max, v_max)` without its check that `-v_max <= v_max`, which the builder
