@@ -8,11 +8,8 @@ use std::process::{Command, Output};
 use crate::Error;
 
 /// The packages of the environment, pinned: `(name, version)`.
-pub(crate) const PACKAGES: [(&str, &str); 3] = [
-    ("numpy", "2.2.6"),
-    ("scipy", "1.15.3"),
-    ("pymoo", "0.6.1.5"),
-];
+pub(crate) const PACKAGES: [(&str, &str); 3] =
+    [("numpy", "2.2.6"), ("scipy", "1.15.3"), ("pymoo", "0.6.2")];
 
 /// The environment's directory under the project root.
 pub(crate) fn venv_dir(root: &Path) -> PathBuf {
