@@ -191,10 +191,8 @@ pub struct EpsilonLevel {
 
 impl EpsilonLevel {
     /// The setting of [`Config::constrained`]: `θ = 0.2`, `cp = 5`, `T_c = 0.2·G_max`, as
-    /// Takahama & Sakai's ε-constrained differential evolution (CEC 2006) controls it. On
-    /// eight problems of the suite (welded beam, pressure vessel, g01, g04, g06, g07, g09,
-    /// g10; 30 particles, `G_max = 999`, seeds 1–10) `T_c = 0.2·G_max` reached 1e-6 of f* in
-    /// 74 of 80 runs, `0.5·G_max` in 72 and `0.8·G_max` in 67.
+    /// Takahama & Sakai's ε-constrained differential evolution (CEC 2006) controls it; its
+    /// results are those of the preset, measured by `cargo xtask swarm`.
     pub const CONSTRAINED: EpsilonLevel = EpsilonLevel {
         theta: 0.2,
         exponent: 5.0,
