@@ -304,11 +304,10 @@ impl Config {
     /// The polish budget of [`Config::constrained`]: 2000 evaluations.
     pub const CONSTRAINED_POLISH: usize = 2000;
 
-    /// The velocity limit of [`Config::constrained`]: `|v| <= 30 %` of each range. With
-    /// [`Boundary::Reflect`] and 30 particles × 1000 generations, seeds 1–30, `cargo xtask
-    /// swarm` put the median within 1e-6 of f* on 19 of its 26 problems at 10 % with clamping
-    /// (the paper's setting), 20 at 30 % with reflection, and 20 at 40, 50 and 70 % (seeds
-    /// 1–10), with every run feasible on 20 problems at 10 % and 23 at 30 %.
+    /// The velocity limit of [`Config::constrained`]: `|v| <= 30 %` of each range, with
+    /// [`Boundary::Reflect`]. Chosen on `cargo xtask swarm`'s suite (30 particles × 1000
+    /// generations), where the paper's 10 % with clamping left more problems short of f* and
+    /// more runs infeasible; wider limits up to 70 % did no better.
     pub const CONSTRAINED_VELOCITY_FRACTION: f64 = 0.3;
 
     /// The paper's configuration (SPEC §5) over `bounds`; see [`Config::builder`].
