@@ -321,14 +321,6 @@ pub(crate) fn run(args: &Args) -> Result<(), CliError> {
         bar.finish_and_clear();
     }
     let (result, robust_cost) = result?;
-    if !result.fitness.is_finite() {
-        return Err(format!(
-            "all {} candidate runs diverged: no gains to report; try another --seed or more \
-             --particles",
-            result.evaluations
-        )
-        .into());
-    }
     let stop_reason = match result.stop_reason {
         StopReason::MaxGenerations => "max_generations",
         StopReason::TargetReached => "target_reached",

@@ -192,7 +192,7 @@ fn a_run_that_fails_after_it_started_keeps_the_earlier_complete_file() {
         ),
         (
             ["--particles", "2", "--controller", "pid"],
-            "candidate runs diverged",
+            "evaluations failed, so it has no gains",
         ),
     ] {
         let failed = tune(&[&args[..], &["--scenario", short]].concat());

@@ -155,8 +155,9 @@ fn library_robust_tuning_resumes_to_the_uninterrupted_run() {
         weight: 1.0,
     };
     let controller = ControllerConfig::new(ControllerKind::PiRrcf, Vec::new());
+    // 20 particles: with 4, no PI-RRCF candidate of this short run completes.
     let settings = TuneSettings {
-        particles: 4,
+        particles: 20,
         generations: 4,
         ..TuneSettings::default()
     };

@@ -224,6 +224,20 @@ pub enum ScenarioError {
         /// The operating system's message.
         message: String,
     },
+    /// Every evaluation of a tuning failed, so the swarm learned nothing and has no gains to
+    /// return: `reason` is the failure at the swarm's last best position (evaluated once more).
+    #[error(
+        "every one of the tuning's {evaluations} evaluations failed, so it has no gains; at the \
+         swarm's best position: {reason}. Try another seed or more particles, and check that the \
+         search box has one bound per gain of the controller and that the scenario's loop can \
+         run at all (simulate one gain set first)"
+    )]
+    EveryEvaluationFailed {
+        /// The evaluations made.
+        evaluations: usize,
+        /// Why the evaluation at the best position failed.
+        reason: String,
+    },
     /// A tuning candidate's closed-loop run diverged (the swarm ranks it +∞ and counts it).
     #[error("the closed loop diverged at t = {t} s: {reason}")]
     Diverged {

@@ -300,7 +300,8 @@ pub struct TuneResult {
 ///
 /// # Errors
 /// The scenario's or the controller's validation errors, [`ScenarioError::Pso`] for swarm
-/// settings that do not build (zero particles, generations or batch size).
+/// settings that do not build (zero particles, generations or batch size),
+/// [`ScenarioError::EveryEvaluationFailed`] with the reason if no closed-loop run succeeded.
 pub fn tune<O: Observer + ?Sized>(
     scenario: &Scenario,
     controller: &ControllerConfig,
@@ -397,7 +398,8 @@ fn tune_inner<O: Observer + ?Sized>(
 /// counters of the result.
 ///
 /// # Errors
-/// [`ScenarioError::Pso`] for swarm settings that do not build.
+/// [`ScenarioError::Pso`] for swarm settings that do not build;
+/// [`ScenarioError::EveryEvaluationFailed`] if no evaluation succeeded.
 pub fn run_swarm<F, O>(
     kind: ControllerKind,
     fitness: &F,
@@ -493,6 +495,16 @@ where
             (result, periods_now(), wall_now())
         }
     };
+    if result.evaluations > 0 && result.failed_evaluations == result.evaluations {
+        let reason = match fitness.cost(&result.best_position) {
+            Err(e) => e.to_string(),
+            Ok(cost) => format!("the criterion is {cost}"),
+        };
+        return Err(ScenarioError::EveryEvaluationFailed {
+            evaluations: result.evaluations,
+            reason,
+        });
+    }
     Ok(TuneResult {
         controller: kind,
         bounds,

@@ -33,9 +33,18 @@ fn tune_short<O: Observer + ?Sized>(
 }
 
 fn short_tuning(kind: ControllerKind, early_abandon: bool) -> (TuneResult, Vec<GenerationRecord>) {
+    short_tuning_with(kind, &short_settings(early_abandon))
+}
+
+/// [`short_tuning`] with other settings.
+fn short_tuning_with(
+    kind: ControllerKind,
+    settings: &TuneSettings,
+) -> (TuneResult, Vec<GenerationRecord>) {
     let mut history = Recorder::new();
     let controller = ControllerConfig::new(kind, Vec::new());
-    let result = tune_short(&controller, &short_settings(early_abandon), &mut history).unwrap();
+    let result =
+        tune_short(&controller, settings, &mut history).unwrap_or_else(|e| panic!("{kind:?}: {e}"));
     (result, history.into_records())
 }
 
@@ -61,8 +70,13 @@ fn early_abandon_changes_the_work_not_the_result() {
         ControllerKind::PiRrcf,
         ControllerKind::Pid,
     ] {
-        let (with, with_history) = short_tuning(kind, true);
-        let (without, without_history) = short_tuning(kind, false);
+        let settings = |early_abandon| TuneSettings {
+            particles: 20,
+            ..short_settings(early_abandon)
+        };
+        let (with, with_history) = short_tuning_with(kind, &settings(true));
+        let (without, without_history) = short_tuning_with(kind, &settings(false));
+        assert!(with.failed < with.evaluations, "{kind:?}");
         assert_eq!(with.gains, without.gains, "{kind:?}");
         assert_eq!(
             with.fitness.to_bits(),
@@ -84,8 +98,8 @@ fn early_abandon_changes_the_work_not_the_result() {
             assert!(with.abandoned > 0);
         }
         assert!(without.simulated_periods <= without.full_periods);
-        assert_eq!(with.full_periods, 16 * 5000);
-        assert_eq!(with.evaluations, 16);
+        assert_eq!(with.full_periods, 80 * 5000);
+        assert_eq!(with.evaluations, 80);
     }
 }
 
@@ -165,4 +179,76 @@ fn batch_size_changes_the_lockstep_not_the_result() {
     let alone = run(1);
     assert_eq!(run(3), alone);
     assert_eq!(run(4), alone);
+}
+
+/// A fitness whose every run diverges: no evaluation succeeds.
+struct Diverging;
+
+impl pso::Fitness for Diverging {
+    type Error = ScenarioError;
+
+    fn cost(&self, _: &[f64]) -> Result<f64, ScenarioError> {
+        Err(ScenarioError::Diverged {
+            t: 0.25,
+            reason: scenarios::Divergence::NonFiniteState {
+                component: 1,
+                value: f64::NAN,
+            },
+        })
+    }
+}
+
+#[test]
+fn a_tuning_in_which_every_evaluation_fails_is_an_error_with_the_reason() {
+    let settings = short_settings(true);
+    let error = scenarios::run_swarm(
+        ControllerKind::IsmcRrcf,
+        &Diverging,
+        &settings,
+        &mut (),
+        0,
+        || 0,
+    )
+    .unwrap_err();
+    assert_eq!(
+        error,
+        ScenarioError::EveryEvaluationFailed {
+            evaluations: 4 * (3 + 1),
+            reason: "the closed loop diverged at t = 0.25 s: plant state component x1 = NaN is \
+                     not finite"
+                .to_owned(),
+        }
+    );
+    assert!(error.to_string().contains("one bound per gain"), "{error}");
+}
+
+#[test]
+fn a_tuning_with_some_failed_evaluations_still_returns_its_gains() {
+    // Fails on the left half of the first gain's range only.
+    struct HalfBroken;
+    impl pso::Fitness for HalfBroken {
+        type Error = ScenarioError;
+        fn cost(&self, x: &[f64]) -> Result<f64, ScenarioError> {
+            let (lower, upper) = (
+                ControllerKind::IsmcRrcf.search_bounds()[0].lower,
+                ControllerKind::IsmcRrcf.search_bounds()[0].upper,
+            );
+            if x[0] < 0.5 * (lower + upper) {
+                Diverging.cost(x)
+            } else {
+                Ok(x.iter().map(|v| v * v).sum())
+            }
+        }
+    }
+    let result = scenarios::run_swarm(
+        ControllerKind::IsmcRrcf,
+        &HalfBroken,
+        &short_settings(true),
+        &mut (),
+        0,
+        || 0,
+    )
+    .unwrap();
+    assert!(result.failed > 0 && result.failed < result.evaluations);
+    assert!(result.fitness.is_finite());
 }

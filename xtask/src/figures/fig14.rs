@@ -38,8 +38,9 @@ const TUNING_SAMPLES: usize = 8;
 const ROBUST_GENERATIONS: usize = 12;
 /// The weight of the robust term.
 const ROBUST_WEIGHT: f64 = 1.0;
-/// `--quick`: a tiny swarm, a short horizon and few samples (CI only).
-const QUICK: (usize, usize, usize, usize, f64) = (4, 2, 4, 16, 10.0);
+/// `--quick`: one generation of the SPEC swarm (fewer particles leave no PI-RRCF candidate
+/// that runs, which is an error), a short horizon and few samples (CI only).
+const QUICK: (usize, usize, usize, usize, f64) = (20, 1, 4, 16, 10.0);
 /// "Keeps its margin": completed and ISE at most this many times its nominal ISE.
 const MARGIN_FACTOR: f64 = 10.0;
 

@@ -30,13 +30,14 @@ const NOISE_SEEDS: u64 = 32;
 /// The first fresh noise seed (the tunings use the scenario's seed 1).
 const FIRST_NOISE_SEED: u64 = 1001;
 /// `--quick` (CI only): U_max and σ of the sweep, noise seeds, uncertainty samples, horizon
-/// \[s\], swarm size and generations.
+/// \[s\], swarm size and generations (the SPEC swarm for one generation: with fewer particles
+/// no PI-RRCF candidate runs, and a tuning in which every evaluation fails is an error).
 const QUICK_U_MAX: [f64; 2] = [2.0, f64::INFINITY];
 const QUICK_SIGMA: [f64; 2] = [0.0, 1e-3];
 const QUICK_NOISE_SEEDS: u64 = 4;
 const QUICK_SAMPLES: usize = 8;
 const QUICK_HORIZON: f64 = 14.0;
-const QUICK_SWARM: (usize, usize) = (4, 1);
+const QUICK_SWARM: (usize, usize) = (20, 1);
 /// The chattering bounds of the ε-constraint front of ISMC-RRCF \[V/s\], and `--quick`'s.
 pub(crate) const PARETO_BOUNDS: [f64; 8] = [2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0];
 const QUICK_PARETO_BOUNDS: [f64; 2] = [20.0, 200.0];
