@@ -21,6 +21,15 @@ pub trait Signal {
     fn onsets(&self) -> Vec<f64> {
         Vec::new()
     }
+
+    /// Checks the signal before a loop runs it: [`crate::ClosedLoop::new`] calls it. The
+    /// default accepts every signal; [`Waveform`] checks its tables and windows.
+    ///
+    /// # Errors
+    /// The signal's own error, for example [`ScenarioError::InvalidWaveform`].
+    fn validate(&self) -> Result<(), ScenarioError> {
+        Ok(())
+    }
 }
 
 /// A pulse: `value` for `start ≤ t < end` (or for every `t ≥ start` without an `end`).
@@ -197,6 +206,11 @@ impl Waveform {
 }
 
 impl Signal for Waveform {
+    /// [`Waveform::validate`].
+    fn validate(&self) -> Result<(), ScenarioError> {
+        Waveform::validate(self)
+    }
+
     #[inline]
     fn value(&self, t: f64) -> f64 {
         let mut v = self.offset;

@@ -365,10 +365,12 @@ pub struct ClosedLoop<R, D, P = TruePlant> {
 }
 
 impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
-    /// Validates the grid and assembles the loop, with an ideal actuator and sensor.
+    /// Validates the grid and the signals ([`Signal::validate`]) and assembles the loop, with
+    /// an ideal actuator and sensor.
     ///
     /// # Errors
-    /// As [`SimulationConfig::periods`].
+    /// As [`SimulationConfig::periods`], then the reference's and the disturbance's
+    /// [`Signal::validate`] (a [`crate::Waveform`] whose step times do not increase, say).
     pub fn new(
         plant: P,
         reference: R,
@@ -376,6 +378,8 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
         config: SimulationConfig,
     ) -> Result<Self, ScenarioError> {
         let periods = config.periods()?;
+        reference.validate()?;
+        disturbance.validate()?;
         let onsets = disturbance.onsets();
         Ok(Self {
             plant,

@@ -193,3 +193,47 @@ fn scenario_files_name_the_key_and_line() {
     let (message, _) = load_edited("ts = 0.001", "");
     assert!(message.contains("missing field `ts`"), "{message}");
 }
+
+#[test]
+fn a_closed_loop_refuses_a_waveform_its_own_validate_rejects() {
+    let plant = ipmc_plant::Plant::default();
+    let config = grid(1e-3, 1.0, 1);
+    let decreasing = scenarios::Waveform {
+        steps: vec![[0.5, 0.1], [0.2, 0.3]],
+        ..scenarios::Waveform::default()
+    };
+    let expected = decreasing.validate().unwrap_err();
+    assert_eq!(
+        expected,
+        ScenarioError::InvalidWaveform {
+            field: "steps",
+            index: 1,
+            value: 0.2,
+            reason: "times must increase strictly from row to row",
+        }
+    );
+    let as_reference = scenarios::ClosedLoop::new(
+        scenarios::TruePlant::exact(plant),
+        decreasing.clone(),
+        scenarios::Waveform::default(),
+        config,
+    );
+    assert_eq!(as_reference.err(), Some(expected.clone()));
+    let as_disturbance = scenarios::ClosedLoop::new(
+        scenarios::TruePlant::exact(plant),
+        scenarios::Waveform::paper_reference(),
+        decreasing,
+        config,
+    );
+    assert_eq!(as_disturbance.err(), Some(expected));
+    // A valid pair still builds.
+    assert!(
+        scenarios::ClosedLoop::new(
+            scenarios::TruePlant::exact(plant),
+            scenarios::Waveform::paper_reference(),
+            scenarios::Waveform::paper_disturbance(),
+            config,
+        )
+        .is_ok()
+    );
+}
