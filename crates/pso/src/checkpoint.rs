@@ -23,15 +23,18 @@ use crate::{
 /// The version of the state format; bumped on any change of [`StateData`].
 const FORMAT: u32 = 1;
 
-fn bits(values: &[f64]) -> Vec<u64> {
+/// The bit patterns of `values` (floats are stored exactly; also the MOPSO checkpoint's).
+pub(crate) fn bits(values: &[f64]) -> Vec<u64> {
     values.iter().map(|v| v.to_bits()).collect()
 }
 
-fn floats(values: &[u64]) -> Vec<f64> {
+/// The floats of the bit patterns `values`.
+pub(crate) fn floats(values: &[u64]) -> Vec<f64> {
     values.iter().map(|&v| f64::from_bits(v)).collect()
 }
 
-fn invalid(reason: impl Into<String>) -> PsoError {
+/// [`PsoError::InvalidCheckpoint`] with `reason`.
+pub(crate) fn invalid(reason: impl Into<String>) -> PsoError {
     PsoError::InvalidCheckpoint {
         reason: reason.into(),
     }

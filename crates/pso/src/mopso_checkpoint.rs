@@ -11,6 +11,7 @@ use serde::de::Error as _;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::archive::{Archive, dominates};
+use crate::checkpoint::{bits, floats, invalid};
 use crate::mopso::SOLVER_STREAM;
 use crate::solver::violation;
 use crate::stream::Stream;
@@ -18,20 +19,6 @@ use crate::{Config, MopsoConfig, MopsoState, PsoError};
 
 /// The version of the state format; bumped on any change of [`StateData`].
 const FORMAT: u32 = 1;
-
-fn bits(values: &[f64]) -> Vec<u64> {
-    values.iter().map(|v| v.to_bits()).collect()
-}
-
-fn floats(values: &[u64]) -> Vec<f64> {
-    values.iter().map(|&v| f64::from_bits(v)).collect()
-}
-
-fn invalid(reason: impl Into<String>) -> PsoError {
-    PsoError::InvalidCheckpoint {
-        reason: reason.into(),
-    }
-}
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
