@@ -328,7 +328,7 @@ pub(crate) fn run(args: &Args) -> Result<(), CliError> {
         _ => "other",
     };
     let report = Report {
-        controller: result.controller.name(),
+        controller: result.controller_name(),
         gains: &result.gains,
         fitness: result.fitness,
         evaluations: result.evaluations,

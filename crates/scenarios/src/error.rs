@@ -238,6 +238,9 @@ pub enum ScenarioError {
         /// Why the evaluation at the best position failed.
         reason: String,
     },
+    /// A search box that does not fit the controller design ([`crate::Setup::with_bounds`]).
+    #[error("search box: {0}")]
+    InvalidBounds(String),
     /// A tuning candidate's closed-loop run diverged (the swarm ranks it +∞ and counts it).
     #[error("the closed loop diverged at t = {t} s: {reason}")]
     Diverged {

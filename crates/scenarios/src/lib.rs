@@ -89,6 +89,7 @@ mod checkpoint;
 mod constraint;
 mod controller;
 mod error;
+mod experiment;
 mod floor;
 mod montecarlo;
 mod plant;
@@ -107,22 +108,24 @@ pub use crate::checkpoint::{
 };
 pub use crate::constraint::{Bound, ConstraintMetric, Constraints};
 pub use crate::controller::{
-    Action, AdaptiveIsmcRrcf, Controller, ControllerKind, Drives, IsmcRrcf, Observation, PiGains,
-    PiRrcf, Pid, PidGains, Realization, Registered, StateIsmc,
+    Action, AdaptiveIsmcRrcf, Controller, ControllerKind, Drives, FeedForward, Held, IsmcDesign,
+    IsmcRrcf, Observation, PiGains, PiRrcf, Pid, PidDesign, PidGains, Realization, Registered,
+    StateIsmc,
 };
 pub use crate::error::ScenarioError;
+pub use crate::experiment::{Design, Experiment, Setup};
 pub use crate::floor::{Floor, ise_floor};
 pub use crate::montecarlo::{
-    DIVERGED_PENALTY, MonteCarlo, MonteCarloSummary, RunInfo, SampleOutcome, SampleRecord, Shard,
-    Stats, parse_records, quantile, record_line,
+    DIVERGED_PENALTY, Family, MonteCarlo, MonteCarloSummary, RunInfo, SampleOutcome, SampleRecord,
+    SampleSource, ScenarioSamples, Shard, Stats, parse_records, quantile, record_line,
 };
 pub use crate::plant::{
-    AnyController, ContinuousPlant, Pendulum, PendulumController, PendulumParameters, PlantConfig,
-    PlantKind, PlantModel, PlantVisitor, StateOf, StateVector,
+    Affine, AnyController, ContinuousPlant, InputAffine, Pendulum, PendulumController,
+    PendulumParameters, PlantConfig, PlantKind, PlantModel, PlantVisitor, StateOf, StateVector,
 };
 pub use crate::robust::{
     Objective, RobustCost, RobustFitness, RobustSettings, RobustTuneResult, SampleOrder,
-    tune_robust, tune_robust_with_checkpoints, tune_robust_with_order,
+    tune_robust, tune_robust_experiment, tune_robust_with_checkpoints, tune_robust_with_order,
 };
 pub use crate::scenario::{ControllerConfig, Evaluator, RealizationKind, Scenario, SwitchingKind};
 pub use crate::signal::{Pulse, Signal, Sinusoid, Waveform};
@@ -133,7 +136,8 @@ pub use crate::simulate::{
 pub use crate::stages::{Actuator, Sensor};
 pub use crate::study::{StudyCase, StudyResult, robustness_study};
 pub use crate::tuning::{
-    GainBound, TuneResult, TuneSettings, TuningFitness, run_swarm, tune, tune_with_checkpoints,
+    Failures, GainBound, TuneResult, TuneSettings, TuningFitness, run_swarm, tune, tune_experiment,
+    tune_with_checkpoints,
 };
 pub use crate::uncertainty::{TruePlant, Uncertainty};
 pub use crate::uncertainty_set::{Draw, Spread, UncertaintySet};

@@ -13,7 +13,7 @@ use std::ops::Range;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::{Outcome, Run, Scenario, ScenarioError, UncertaintySet};
+use crate::{Experiment, Outcome, Run, Scenario, ScenarioError, UncertaintySet};
 
 /// The cost a diverged (or abandoned) sample contributes to a robust objective and to the
 /// ranking of the worst sample: this penalty plus the ISE it accumulated before it stopped.
@@ -443,11 +443,79 @@ impl std::str::FromStr for Shard {
     }
 }
 
-/// A controller (the scenario's, with its gains) over an uncertainty set.
+/// Where a Monte Carlo run's samples come from: sample `index` run and recorded, a pure
+/// function of the index (so the run gives the same bits on any number of threads and its
+/// shards merge exactly).
+pub trait SampleSource: Send + Sync {
+    /// How many samples the set has.
+    fn count(&self) -> usize;
+
+    /// Runs sample `index` and records it.
+    ///
+    /// # Errors
+    /// A sample that cannot be built or run.
+    fn sample(&self, index: usize) -> Result<SampleRecord, ScenarioError>;
+}
+
+/// A scenario's controller and gains over an [`UncertaintySet`]: the samples of
+/// [`MonteCarlo::new`].
 #[derive(Debug, Clone)]
-pub struct MonteCarlo {
+pub struct ScenarioSamples {
     scenario: Scenario,
     set: UncertaintySet,
+}
+
+impl ScenarioSamples {
+    /// The scenario of sample `index`: the set's draw applied to this run's scenario.
+    pub(crate) fn sample_scenario(&self, index: usize) -> Scenario {
+        self.set.apply(index, &self.scenario)
+    }
+}
+
+impl SampleSource for ScenarioSamples {
+    fn count(&self) -> usize {
+        self.set.samples()
+    }
+
+    fn sample(&self, index: usize) -> Result<SampleRecord, ScenarioError> {
+        let scenario = self.sample_scenario(index);
+        let run = scenario.evaluate(&scenario.controller.gains, None)?;
+        Ok(MonteCarlo::record(index, scenario, run))
+    }
+}
+
+/// Fixed gains over a family of [`Experiment`]s (a user's [`crate::Setup::family`]): the
+/// samples of [`MonteCarlo::over`]. A record carries the sample's index and run; its IPMC
+/// fields (`output`, `relative`, `disturbed`) are 0, empty and false.
+#[derive(Debug, Clone)]
+pub struct Family<E> {
+    samples: Vec<E>,
+    gains: Vec<f64>,
+}
+
+impl<E: Experiment> SampleSource for Family<E> {
+    fn count(&self) -> usize {
+        self.samples.len()
+    }
+
+    fn sample(&self, index: usize) -> Result<SampleRecord, ScenarioError> {
+        let experiment = self.samples.get(index).ok_or_else(|| {
+            records_error(format!(
+                "sample {index} is outside the family of {} samples",
+                self.samples.len()
+            ))
+        })?;
+        let run = experiment.run_one(&self.gains, None)?;
+        Ok(record_of(index, 0.0, BTreeMap::new(), false, run))
+    }
+}
+
+/// A controller with fixed gains over a set of sample plants: the scenario's over an
+/// [`UncertaintySet`] ([`MonteCarlo::new`]) or any experiment's over a family
+/// ([`MonteCarlo::over`]).
+#[derive(Debug, Clone)]
+pub struct MonteCarlo<S = ScenarioSamples> {
+    source: S,
     run: RunInfo,
 }
 
@@ -476,22 +544,78 @@ impl MonteCarlo {
             samples: set.samples(),
         };
         Ok(Self {
-            scenario,
-            set: set.clone(),
+            source: ScenarioSamples {
+                scenario,
+                set: set.clone(),
+            },
             run,
         })
-    }
-
-    /// The run's identity.
-    #[must_use]
-    pub fn run_info(&self) -> &RunInfo {
-        &self.run
     }
 
     /// The set.
     #[must_use]
     pub fn set(&self) -> &UncertaintySet {
-        &self.set
+        &self.source.set
+    }
+
+    /// The scenario of sample `index`: the set's draw applied to this run's scenario.
+    pub(crate) fn sample_scenario(&self, index: usize) -> Scenario {
+        self.source.sample_scenario(index)
+    }
+
+    /// The record of sample `index`, whose scenario is `scenario`, from its run.
+    pub(crate) fn record(index: usize, scenario: Scenario, run: Run) -> SampleRecord {
+        record_of(
+            index,
+            scenario.uncertainty.output,
+            scenario.uncertainty.relative,
+            scenario.disturbed,
+            run,
+        )
+    }
+}
+
+impl<E: Experiment + std::fmt::Debug> MonteCarlo<Family<E>> {
+    /// Evaluates `gains` over `samples`, a family of experiments drawn from `(seed, index)`
+    /// ([`crate::Setup::family`]); `controller` names the controller in the run's
+    /// [`RunInfo`]. The fingerprint hashes the samples' `Debug` text and the gains, so shards
+    /// of two different families are never merged.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Records`] for an empty family.
+    pub fn over(
+        samples: Vec<E>,
+        gains: &[f64],
+        seed: u64,
+        controller: &str,
+    ) -> Result<Self, ScenarioError> {
+        if samples.is_empty() {
+            return Err(records_error(
+                "a Monte Carlo family needs at least one sample".into(),
+            ));
+        }
+        let run = RunInfo {
+            fingerprint: format!("{:016x}", fnv1a(&format!("{samples:?}|{gains:?}"))),
+            controller: controller.to_owned(),
+            gains: gains.to_vec(),
+            seed,
+            samples: samples.len(),
+        };
+        Ok(Self {
+            source: Family {
+                samples,
+                gains: gains.to_vec(),
+            },
+            run,
+        })
+    }
+}
+
+impl<S: SampleSource> MonteCarlo<S> {
+    /// The run's identity.
+    #[must_use]
+    pub fn run_info(&self) -> &RunInfo {
+        &self.run
     }
 
     /// Runs sample `index`.
@@ -499,40 +623,7 @@ impl MonteCarlo {
     /// # Errors
     /// A sample plant that does not build (e.g. derived constants out of range).
     pub fn sample(&self, index: usize) -> Result<SampleRecord, ScenarioError> {
-        let scenario = self.sample_scenario(index);
-        let run = scenario.evaluate(&scenario.controller.gains, None)?;
-        Ok(Self::record(index, scenario, run))
-    }
-
-    /// The scenario of sample `index`: the set's draw applied to this run's scenario.
-    pub(crate) fn sample_scenario(&self, index: usize) -> Scenario {
-        self.set.apply(index, &self.scenario)
-    }
-
-    /// The record of sample `index`, whose scenario is `scenario`, from its run.
-    pub(crate) fn record(index: usize, scenario: Scenario, run: Run) -> SampleRecord {
-        let (outcome, stopped_at, reason) = match run.outcome {
-            Outcome::Completed => (SampleOutcome::Completed, None, None),
-            Outcome::Diverged { t, reason } => {
-                (SampleOutcome::Diverged, Some(t), Some(reason.to_string()))
-            }
-            Outcome::Abandoned { t, .. } => (SampleOutcome::Abandoned, Some(t), None),
-        };
-        let m = run.metrics;
-        SampleRecord {
-            index,
-            output: scenario.uncertainty.output,
-            relative: scenario.uncertainty.relative,
-            disturbed: scenario.disturbed,
-            outcome,
-            stopped_at,
-            reason,
-            ise: m.ise,
-            iae: m.iae,
-            peak_control: m.peak_control,
-            control_variation: m.control_variation,
-            periods: m.periods,
-        }
+        self.source.sample(index)
     }
 
     /// Runs the samples `indices` in parallel (fixed chunks of consecutive indices on the
@@ -557,12 +648,14 @@ impl MonteCarlo {
     /// current rayon pool), handing each record to `sink` as soon as it is computed, in no fixed
     /// order (a caller that needs index order sorts; the records themselves are those of
     /// [`MonteCarlo::run`]). A failing chunk stops at its first error; the other chunks go on.
+    /// With [`record_line`] and [`parse_records`] this is a checkpoint: append each line to a
+    /// file, and on a restart run only the indices it lacks.
     ///
     /// # Errors
     /// The first error (a sample's or `sink`'s) in the order of `indices`' chunks.
-    pub fn run_each<S>(&self, indices: &[usize], sink: S) -> Result<(), ScenarioError>
+    pub fn run_each<F>(&self, indices: &[usize], sink: F) -> Result<(), ScenarioError>
     where
-        S: Fn(&SampleRecord) -> Result<(), ScenarioError> + Sync,
+        F: Fn(&SampleRecord) -> Result<(), ScenarioError> + Sync,
     {
         let chunks: Vec<Result<(), ScenarioError>> = indices
             .par_chunks(CHUNK)
@@ -580,9 +673,41 @@ impl MonteCarlo {
     /// # Errors
     /// As [`MonteCarlo::run`].
     pub fn run_all(&self) -> Result<(Vec<SampleRecord>, MonteCarloSummary), ScenarioError> {
-        let records = self.run(0..self.set.samples())?;
+        let records = self.run(0..self.source.count())?;
         let summary = MonteCarloSummary::new(self.run.clone(), &records)?;
         Ok((records, summary))
+    }
+}
+
+/// The record of sample `index` with its draw (Δ, relative errors, disturbance) and its run.
+fn record_of(
+    index: usize,
+    output: f64,
+    relative: BTreeMap<String, f64>,
+    disturbed: bool,
+    run: Run,
+) -> SampleRecord {
+    let (outcome, stopped_at, reason) = match run.outcome {
+        Outcome::Completed => (SampleOutcome::Completed, None, None),
+        Outcome::Diverged { t, reason } => {
+            (SampleOutcome::Diverged, Some(t), Some(reason.to_string()))
+        }
+        Outcome::Abandoned { t, .. } => (SampleOutcome::Abandoned, Some(t), None),
+    };
+    let m = run.metrics;
+    SampleRecord {
+        index,
+        output,
+        relative,
+        disturbed,
+        outcome,
+        stopped_at,
+        reason,
+        ise: m.ise,
+        iae: m.iae,
+        peak_control: m.peak_control,
+        control_variation: m.control_variation,
+        periods: m.periods,
     }
 }
 

@@ -40,9 +40,11 @@ macro_rules! controller_enum_forwarding {
     };
 }
 
+mod affine;
 mod ipmc;
 mod pendulum;
 
+pub use self::affine::{Affine, InputAffine};
 pub use self::ipmc::AnyController;
 pub use self::pendulum::{Pendulum, PendulumController, PendulumParameters};
 
@@ -237,6 +239,20 @@ pub trait PlantModel:
         controllers: &mut [Self::Controller],
         cutoffs: &[Option<crate::Cutoff>],
     ) -> Vec<crate::Run>;
+
+    /// The runs of lanes that differ only in their plant (lane i on `plants[i]`, `groups[i]`
+    /// its candidate), side by side, if the plant has a form that runs them so (`None` by
+    /// default: the caller runs them plant by plant).
+    fn lockstep_plants<R: crate::Signal, D: crate::Signal>(
+        closed_loop: &crate::ClosedLoop<R, D, Self::Plant>,
+        plants: &[Self::Plant],
+        groups: &[usize],
+        controllers: &mut [Self::Controller],
+        cutoffs: &[Option<crate::Cutoff>],
+    ) -> Option<Vec<crate::Run>> {
+        let _ = (closed_loop, plants, groups, controllers, cutoffs);
+        None
+    }
 }
 
 /// Code generic over the plant, run on the plant of a scenario ([`PlantConfig::visit`]): the

@@ -12,11 +12,10 @@ use std::sync::{Mutex, PoisonError, RwLock};
 use pso::{Batch, Evaluation, Fitness, Generation, Observer, PsoResult, State};
 
 use crate::checkpoint::{CheckpointHeader, Checkpoints};
-use crate::controller::lockstep;
-use crate::tuning::{swarm, with_upper_gains};
+use crate::tuning::{Failures, Work, swarm, with_upper_gains};
 use crate::{
-    ControllerConfig, Criterion, Cutoff, DIVERGED_PENALTY, Evaluator, Outcome, Run, Scenario,
-    ScenarioError, SimdPath, TuneResult, TuneSettings, UncertaintySet, quantile,
+    ControllerConfig, Criterion, Cutoff, DIVERGED_PENALTY, Evaluator, Experiment, Outcome, Run,
+    Scenario, ScenarioError, SimdPath, TuneResult, TuneSettings, UncertaintySet, quantile,
 };
 
 /// How the sample costs of a candidate are reduced to one robust term.
@@ -144,9 +143,9 @@ pub struct RobustCost {
 /// candidate costs, to the bit, the same in any order and on any number of threads; only the
 /// lower bounds of abandoned candidates depend on the order.
 #[derive(Debug)]
-pub struct RobustFitness {
-    nominal: Evaluator,
-    samples: Vec<Evaluator>,
+pub struct RobustFitness<E: Experiment = Evaluator> {
+    nominal: E,
+    samples: Vec<E>,
     objective: Objective,
     weight: f64,
     criterion: Criterion,
@@ -160,6 +159,8 @@ pub struct RobustFitness {
     /// [`RobustFitness::learn_order`].
     order: RwLock<Vec<usize>>,
     learning: Mutex<Learning>,
+    /// The failed evaluations (nominal runs that diverged, refused gains) per reason.
+    failures: Failures,
 }
 
 /// What [`SampleOrder::WorstFirst`] learns from.
@@ -199,13 +200,6 @@ impl RobustFitness {
                        set with `scenarios montecarlo`",
             });
         }
-        if !(weight.is_finite() && weight >= 0.0) {
-            return Err(setting(
-                "weight",
-                weight,
-                "the robust weight must be finite and >= 0",
-            ));
-        }
         let mut samples: Vec<Evaluator> = (0..set.samples())
             .map(|i| set.apply(i, scenario).evaluator())
             .collect::<Result<_, _>>()?;
@@ -215,33 +209,7 @@ impl RobustFitness {
                 sample.share_signals_with(first);
             }
         }
-        let order = (0..samples.len()).collect();
-        let objective = objective.validate()?;
-        let rest_in_lanes = samples
-            .windows(2)
-            .all(|w| w[0].closed_loop().same_but_plant(w[1].closed_loop()));
-        Ok(Self {
-            nominal: scenario.evaluator()?,
-            samples,
-            objective,
-            weight,
-            criterion,
-            periods: AtomicU64::new(0),
-            sample_order: SampleOrder::Given,
-            rest_in_lanes,
-            order: RwLock::new(order),
-            learning: Mutex::new(Learning::default()),
-        })
-    }
-
-    /// The fitness with the samples run in `order` (the default of [`RobustFitness::new`] is
-    /// [`SampleOrder::Given`]). Under [`SampleOrder::WorstFirst`] the fitness records the sample
-    /// costs of its completed candidates, and whoever runs the swarm calls
-    /// [`RobustFitness::learn_order`] between generations ([`tune_robust`] does).
-    #[must_use]
-    pub fn with_sample_order(mut self, order: SampleOrder) -> Self {
-        self.sample_order = order;
-        self
+        Self::over(scenario.evaluator()?, samples, objective, weight, criterion)
     }
 
     /// The fitness with every batch run by `path` ([`crate::ClosedLoop::with_simd`]; the
@@ -258,6 +226,56 @@ impl RobustFitness {
             .into_iter()
             .map(|s| s.with_simd(path))
             .collect();
+        self
+    }
+}
+
+impl<E: Experiment> RobustFitness<E> {
+    /// The robust fitness of any [`Experiment`]: `nominal` and its `samples` (a user's
+    /// [`crate::Setup::family`], say), the same controller design on each.
+    ///
+    /// # Errors
+    /// [`ScenarioError::InvalidRobustSetting`] for a weight that is not finite and >= 0 or an
+    /// invalid objective.
+    pub fn over(
+        nominal: E,
+        samples: Vec<E>,
+        objective: Objective,
+        weight: f64,
+        criterion: Criterion,
+    ) -> Result<Self, ScenarioError> {
+        if !(weight.is_finite() && weight >= 0.0) {
+            return Err(setting(
+                "weight",
+                weight,
+                "the robust weight must be finite and >= 0",
+            ));
+        }
+        let order = (0..samples.len()).collect();
+        let objective = objective.validate()?;
+        let rest_in_lanes = samples.windows(2).all(|w| w[0].same_but_plant(&w[1]));
+        Ok(Self {
+            nominal,
+            samples,
+            objective,
+            weight,
+            criterion,
+            periods: AtomicU64::new(0),
+            sample_order: SampleOrder::Given,
+            rest_in_lanes,
+            order: RwLock::new(order),
+            learning: Mutex::new(Learning::default()),
+            failures: Failures::default(),
+        })
+    }
+
+    /// The fitness with the samples run in `order` (the default of [`RobustFitness::new`] is
+    /// [`SampleOrder::Given`]). Under [`SampleOrder::WorstFirst`] the fitness records the sample
+    /// costs of its completed candidates, and whoever runs the swarm calls
+    /// [`RobustFitness::learn_order`] between generations ([`tune_robust`] does).
+    #[must_use]
+    pub fn with_sample_order(mut self, order: SampleOrder) -> Self {
+        self.sample_order = order;
         self
     }
 
@@ -328,7 +346,7 @@ impl RobustFitness {
     #[must_use]
     pub fn periods_per_evaluation(&self) -> u64 {
         let runs = 1 + self.samples.len() as u64;
-        runs.saturating_mul(self.nominal.closed_loop().periods() as u64)
+        runs.saturating_mul(self.nominal.periods() as u64)
     }
 
     /// The full cost of `gains`, with its parts.
@@ -359,31 +377,17 @@ impl RobustFitness {
         }
     }
 
-    fn run(
-        &self,
-        evaluator: &Evaluator,
-        gains: &[f64],
-        limit: Option<f64>,
-    ) -> Result<Run, ScenarioError> {
+    fn run(&self, evaluator: &E, gains: &[f64], limit: Option<f64>) -> Result<Run, ScenarioError> {
         Ok(self.counted(self.uncounted_run(evaluator, gains, limit)?))
     }
 
     fn uncounted_run(
         &self,
-        evaluator: &Evaluator,
+        evaluator: &E,
         gains: &[f64],
         limit: Option<f64>,
     ) -> Result<Run, ScenarioError> {
-        let cutoff = self.cutoff(limit)?;
-        // A lockstep of one lane, so a candidate costs, to the bit, what it costs in a batch
-        // (`evaluate` differs from the lockstep by rounding).
-        let mut controllers = [evaluator.controller(gains)?];
-        let run = match lockstep(evaluator.closed_loop(), &mut controllers, &[cutoff]).pop() {
-            Some(run) => run,
-            // The lockstep returns one run per controller; this is never taken.
-            None => evaluator.evaluate(gains, cutoff)?,
-        };
-        Ok(run)
+        evaluator.run_one(gains, self.cutoff(limit)?)
     }
 
     /// `run`, its periods counted.
@@ -409,7 +413,7 @@ impl RobustFitness {
 
     fn sample_cost(
         &self,
-        sample: &Evaluator,
+        sample: &E,
         gains: &[f64],
         limit: Option<f64>,
     ) -> Result<Evaluation, ScenarioError> {
@@ -512,7 +516,7 @@ struct Candidate {
     done: usize,
 }
 
-impl Fitness for RobustFitness {
+impl<E: Experiment> Fitness for RobustFitness<E> {
     type Error = ScenarioError;
 
     fn cost(&self, position: &[f64]) -> Result<f64, ScenarioError> {
@@ -525,6 +529,28 @@ impl Fitness for RobustFitness {
     }
 
     fn cost_with_cutoff(&self, position: &[f64], cutoff: f64) -> Result<Evaluation, ScenarioError> {
+        self.race(position, cutoff)
+            .map_err(|e| self.failures.count(e))
+    }
+
+    /// The batch in lockstep ([`crate::ClosedLoop::evaluate_lockstep`]): the nominal runs of
+    /// all particles together, then, sample by sample in the current order, the runs of the
+    /// particles still in the race. Each lane computes what it would alone, so the costs are
+    /// bit-identical to [`RobustFitness::cost_with_cutoff`].
+    fn cost_batch(&self, batch: Batch<'_>, results: &mut [Result<Evaluation, ScenarioError>]) {
+        self.race_batch(batch, results);
+        for result in results.iter() {
+            if let Err(e) = result {
+                self.failures.record(e);
+            }
+        }
+    }
+}
+
+impl<E: Experiment> RobustFitness<E> {
+    /// One candidate's race: the nominal run, then the samples in the current order until the
+    /// candidate completes or a lower bound of its cost reaches `cutoff`.
+    fn race(&self, position: &[f64], cutoff: f64) -> Result<Evaluation, ScenarioError> {
         let bounded = cutoff.is_finite() && self.objective.monotone();
         let nominal = self.nominal_cost(position, bounded.then_some(cutoff))?;
         let mut candidate = match self.start(nominal, cutoff) {
@@ -543,11 +569,8 @@ impl Fitness for RobustFitness {
         Ok(self.finish(candidate, position))
     }
 
-    /// The batch in lockstep ([`crate::ClosedLoop::evaluate_lockstep`]): the nominal runs of
-    /// all particles together, then, sample by sample in the current order, the runs of the
-    /// particles still in the race. Each lane computes what it would alone, so the costs are
-    /// bit-identical to [`RobustFitness::cost_with_cutoff`].
-    fn cost_batch(&self, batch: Batch<'_>, results: &mut [Result<Evaluation, ScenarioError>]) {
+    /// [`Fitness::cost_batch`] before its failures are counted.
+    fn race_batch(&self, batch: Batch<'_>, results: &mut [Result<Evaluation, ScenarioError>]) {
         let positions: Vec<&[f64]> = batch.positions().collect();
         let cutoffs: Vec<f64> = batch.cutoffs().collect();
         // The nominal runs: every particle.
@@ -618,7 +641,7 @@ impl Fitness for RobustFitness {
     }
 }
 
-impl RobustFitness {
+impl<E: Experiment> RobustFitness<E> {
     /// The samples `rest` of every candidate in `alive` as one batch on the vector kernel, a
     /// lane per candidate and sample, each candidate's lanes one group: a sample over its
     /// cutoff ends its candidate's other samples in the same period, as the race would not
@@ -639,7 +662,7 @@ impl RobustFitness {
     ) -> Result<Vec<(usize, Result<Evaluation, ScenarioError>)>, Vec<(usize, Candidate)>> {
         let mut done = Vec::new();
         let mut controllers = Vec::new();
-        let mut plants = Vec::new();
+        let mut experiments = Vec::new();
         let mut groups = Vec::new();
         let mut cutoffs = Vec::new();
         let mut racing = Vec::new();
@@ -655,7 +678,7 @@ impl RobustFitness {
                 Ok(lanes) => {
                     for (controller, sample, cutoff) in lanes {
                         controllers.push(controller);
-                        plants.push(*sample.closed_loop().plant());
+                        experiments.push(sample);
                         groups.push(group);
                         cutoffs.push(cutoff);
                     }
@@ -664,16 +687,11 @@ impl RobustFitness {
                 Err(e) => done.push((*slot, Err(e))),
             }
         }
-        let Some(first) = rest.first().and_then(|&index| self.samples.get(index)) else {
+        if experiments.is_empty() {
             return Err(alive);
-        };
-        let Some(runs) = crate::simulate::lockstep_plants(
-            first.closed_loop(),
-            &plants,
-            &groups,
-            &mut controllers,
-            &cutoffs,
-        ) else {
+        }
+        let Some(runs) = E::lockstep_across(&experiments, &groups, &mut controllers, &cutoffs)
+        else {
             return Err(alive);
         };
         let mut runs = runs.into_iter().map(|run| self.counted(run));
@@ -720,7 +738,7 @@ impl RobustFitness {
     /// A lane whose controller or cutoff fails to build gets its error in `results` and no run.
     fn lockstep(
         &self,
-        evaluator: &Evaluator,
+        evaluator: &E,
         positions: &[&[f64]],
         lanes: &[(usize, Option<f64>)],
         results: &mut [Result<Evaluation, ScenarioError>],
@@ -742,7 +760,7 @@ impl RobustFitness {
                 Err(e) => set(results, slot, Err(e)),
             }
         }
-        let runs = lockstep(evaluator.closed_loop(), &mut controllers, &cutoffs);
+        let runs = evaluator.lockstep(&mut controllers, &cutoffs);
         slots
             .into_iter()
             .zip(runs)
@@ -901,16 +919,59 @@ fn tune_robust_inner<O: Observer + ?Sized>(
     {
         fitness.learn_order(state.best_position());
     }
-    let tuning = swarm(
-        controller.kind,
+    robust_swarm(
+        Some(controller.kind),
         &fitness,
         settings,
+        observer,
+        checkpoints,
+    )
+}
+
+/// Tunes the gains of any [`Experiment`] robustly: the swarm of [`crate::tune_experiment`] on
+/// the [`RobustFitness::over`] `nominal` and `samples` (a user-defined uncertainty set, such
+/// as [`crate::Setup::family`]), the samples run worst first. The result is bit-identical on
+/// any number of threads.
+///
+/// # Errors
+/// As [`RobustFitness::over`] and [`crate::tune_experiment`].
+pub fn tune_robust_experiment<E: Experiment, O: Observer + ?Sized>(
+    nominal: E,
+    samples: Vec<E>,
+    robust: (Objective, f64),
+    settings: &TuneSettings,
+    observer: &mut O,
+) -> Result<RobustTuneResult, ScenarioError> {
+    let (objective, weight) = robust;
+    let fitness = RobustFitness::over(nominal, samples, objective, weight, settings.criterion)?
+        .with_sample_order(SampleOrder::WorstFirst);
+    robust_swarm(None, &fitness, settings, observer, None)
+}
+
+/// The swarm of a robust tuning, learning the sample order between generations, and the best
+/// gains' cost split into parts.
+fn robust_swarm<E: Experiment, O: Observer + ?Sized>(
+    kind: Option<crate::ControllerKind>,
+    fitness: &RobustFitness<E>,
+    settings: &TuneSettings,
+    observer: &mut O,
+    checkpoints: Option<(Checkpoints<'_>, CheckpointHeader)>,
+) -> Result<RobustTuneResult, ScenarioError> {
+    let simulated = || fitness.simulated_periods();
+    let tuning = swarm(
+        kind,
+        fitness,
+        settings,
         &mut Learner {
-            fitness: &fitness,
+            fitness,
             inner: observer,
         },
-        fitness.periods_per_evaluation(),
-        &|| fitness.simulated_periods(),
+        Work {
+            bounds: fitness.nominal.gains(),
+            periods_per_evaluation: fitness.periods_per_evaluation(),
+            simulated_periods: &simulated,
+            failures: Some(&fitness.failures),
+        },
         checkpoints,
     )?;
     let cost = if tuning.fitness.is_finite() {
@@ -923,12 +984,12 @@ fn tune_robust_inner<O: Observer + ?Sized>(
 
 /// Forwards to `inner`, and after each generation lets the fitness learn its sample order
 /// from the global best (once a candidate has completed).
-struct Learner<'a, O: ?Sized> {
-    fitness: &'a RobustFitness,
+struct Learner<'a, E: Experiment, O: ?Sized> {
+    fitness: &'a RobustFitness<E>,
     inner: &'a mut O,
 }
 
-impl<O: Observer + ?Sized> Observer for Learner<'_, O> {
+impl<E: Experiment, O: Observer + ?Sized> Observer for Learner<'_, E, O> {
     fn observe_init(&mut self, config: &pso::Config) {
         self.inner.observe_init(config);
     }

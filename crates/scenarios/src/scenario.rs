@@ -544,6 +544,12 @@ impl<M: PlantModel> Evaluator<M> {
         M::controller(self.controller.kind, &self.controller, gains, self.model)
     }
 
+    /// The controller kind it builds.
+    #[must_use]
+    pub fn controller_kind(&self) -> crate::ControllerKind {
+        self.controller.kind
+    }
+
     /// The closed loop.
     #[must_use]
     pub fn closed_loop(&self) -> &ClosedLoop<Waveform, Waveform, M::Plant> {

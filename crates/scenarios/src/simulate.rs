@@ -449,6 +449,29 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
         &self.plant
     }
 
+    /// This loop with another plant: the same grid, signals (sharing their table), stages and
+    /// noise (a sample of an uncertainty set).
+    #[must_use]
+    pub fn with_plant(&self, plant: P) -> Self
+    where
+        R: Clone,
+        D: Clone,
+    {
+        Self {
+            plant,
+            reference: self.reference.clone(),
+            disturbance: self.disturbance.clone(),
+            config: self.config,
+            periods: self.periods,
+            onsets: self.onsets.clone(),
+            actuator: self.actuator,
+            sensor: self.sensor,
+            noise: self.noise.clone(),
+            simd: self.simd,
+            signals: self.signals.clone(),
+        }
+    }
+
     /// Whether `other` is this loop with another plant: the same grid, signals, stages, noise
     /// and kernel choice, so that runs of the two can share a lockstep.
     pub(crate) fn same_but_plant(&self, other: &Self) -> bool

@@ -1,7 +1,9 @@
 //! PSO tuning of a controller's gains on a scenario (the paper's Section 4, SPEC §5): the
 //! search boxes, the closed-loop cost as a [`pso::Fitness`], and [`tune`].
 
+use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Mutex, PoisonError};
 use std::time::Instant;
 
 use pso::{Batch, Evaluation, Fitness, Observer, Pso, StopReason};
@@ -10,8 +12,8 @@ use crate::checkpoint::{CheckpointHeader, Checkpoints, TuneCheckpoint};
 use ipmc_plant::Parameters;
 
 use crate::{
-    ControllerConfig, ControllerKind, Criterion, Cutoff, Evaluator, Outcome, PlantModel,
-    PlantVisitor, Run, Scenario, ScenarioError,
+    ControllerConfig, ControllerKind, Criterion, Cutoff, Evaluator, Experiment, Outcome,
+    PlantModel, PlantVisitor, Run, Scenario, ScenarioError,
 };
 
 /// One dimension of a search box: a gain's name and its range.
@@ -33,35 +35,39 @@ impl GainBound {
     }
 }
 
-/// The tuning cost: a closed-loop run of the scenario's controller with the candidate gains,
-/// scored by one [`Criterion`] (ISE by default, SPEC §5).
+/// The tuning cost: a closed-loop run of an [`Experiment`]'s controller with the candidate
+/// gains, scored by one [`Criterion`] (ISE by default, SPEC §5).
 ///
 /// Every criterion is a sum of non-negative terms, so the fitness is
 /// [`Fitness::monotone`]: [`Fitness::cost_with_cutoff`] hands the particle's personal best to
 /// the simulator as a [`Cutoff`] and an [`Outcome::Abandoned`] run becomes
 /// [`Evaluation::Abandoned`]. A diverged run is an error
-/// ([`ScenarioError::Diverged`]), which the swarm ranks as +∞ and counts.
+/// ([`ScenarioError::Diverged`]), which the swarm ranks as +∞ and counts; the fitness also
+/// counts its failures per reason ([`TuningFitness::failures`]).
 ///
 /// The fitness counts the control periods it simulates ([`TuningFitness::simulated_periods`]),
 /// so the work saved by early abandon can be measured.
 ///
-/// `M` is the scenario's plant (the IPMC by default); the batch runs in lockstep on the
-/// plant's controller enum, monomorphized on the concrete controller ([`PlantModel::lockstep`]).
+/// `E` is a scenario's [`Evaluator`] (the IPMC by default), whose batches run in lockstep on
+/// the plant's controller enum, monomorphized on the concrete controller
+/// ([`PlantModel::lockstep`]), or a user's [`crate::Setup`].
 #[derive(Debug)]
-pub struct TuningFitness<M: PlantModel = Parameters> {
-    evaluator: Evaluator<M>,
+pub struct TuningFitness<E: Experiment = Evaluator<Parameters>> {
+    evaluator: E,
     criterion: Criterion,
     periods: AtomicU64,
+    failures: Failures,
 }
 
-impl<M: PlantModel> TuningFitness<M> {
-    /// The fitness of `evaluator`'s scenario under `criterion`.
+impl<E: Experiment> TuningFitness<E> {
+    /// The fitness of `evaluator`'s experiment under `criterion`.
     #[must_use]
-    pub fn new(evaluator: Evaluator<M>, criterion: Criterion) -> Self {
+    pub fn new(evaluator: E, criterion: Criterion) -> Self {
         Self {
             evaluator,
             criterion,
             periods: AtomicU64::new(0),
+            failures: Failures::default(),
         }
     }
 
@@ -71,9 +77,9 @@ impl<M: PlantModel> TuningFitness<M> {
         self.criterion
     }
 
-    /// The evaluator.
+    /// The experiment.
     #[must_use]
-    pub fn evaluator(&self) -> &Evaluator<M> {
+    pub fn evaluator(&self) -> &E {
         &self.evaluator
     }
 
@@ -83,29 +89,47 @@ impl<M: PlantModel> TuningFitness<M> {
         self.periods.load(Ordering::Relaxed)
     }
 
-    /// One evaluation with an optional cutoff limit (+∞ means none).
-    fn evaluate(&self, gains: &[f64], limit: f64) -> Result<Evaluation, ScenarioError> {
-        let cutoff = if limit.is_finite() {
-            Some(Cutoff::new(self.criterion, limit)?)
-        } else {
-            None
-        };
-        self.score(self.evaluator.evaluate(gains, cutoff)?)
+    /// The failed evaluations so far, counted per reason ([`Failures`]).
+    #[must_use]
+    pub fn failures(&self) -> &Failures {
+        &self.failures
     }
 
-    /// A run's evaluation, counting its periods.
+    /// One evaluation with an optional cutoff limit (+∞ means none).
+    fn evaluate(&self, gains: &[f64], limit: f64) -> Result<Evaluation, ScenarioError> {
+        let run = self
+            .cutoff(limit)
+            .and_then(|cutoff| self.evaluator.run_one(gains, cutoff));
+        match run {
+            Ok(run) => self.score(run),
+            Err(e) => Err(self.failures.count(e)),
+        }
+    }
+
+    /// The cutoff of `limit` (none for +∞).
+    fn cutoff(&self, limit: f64) -> Result<Option<Cutoff>, ScenarioError> {
+        if limit.is_finite() {
+            Ok(Some(Cutoff::new(self.criterion, limit)?))
+        } else {
+            Ok(None)
+        }
+    }
+
+    /// A run's evaluation, counting its periods (and its failure).
     fn score(&self, run: Run) -> Result<Evaluation, ScenarioError> {
         self.periods
             .fetch_add(run.metrics.periods as u64, Ordering::Relaxed);
         match run.outcome {
             Outcome::Completed => Ok(Evaluation::Complete(run.metrics.get(self.criterion))),
             Outcome::Abandoned { lower_bound, .. } => Ok(Evaluation::Abandoned { lower_bound }),
-            Outcome::Diverged { t, reason } => Err(ScenarioError::Diverged { t, reason }),
+            Outcome::Diverged { t, reason } => {
+                Err(self.failures.count(ScenarioError::Diverged { t, reason }))
+            }
         }
     }
 }
 
-impl<M: PlantModel> Fitness for TuningFitness<M> {
+impl<E: Experiment> Fitness for TuningFitness<E> {
     type Error = ScenarioError;
 
     fn cost(&self, position: &[f64]) -> Result<f64, ScenarioError> {
@@ -121,21 +145,21 @@ impl<M: PlantModel> Fitness for TuningFitness<M> {
         self.evaluate(position, cutoff)
     }
 
-    /// The whole batch in lockstep ([`crate::ClosedLoop::evaluate_lockstep`]): the same costs
-    /// as [`TuningFitness::cost_with_cutoff`] to rounding, with the simulations' dependency
+    /// The whole batch in lockstep ([`Experiment::lockstep`]): the same costs as
+    /// [`TuningFitness::cost_with_cutoff`], to the bit, with the simulations' dependency
     /// chains overlapped.
     fn cost_batch(&self, batch: Batch<'_>, results: &mut [Result<Evaluation, ScenarioError>]) {
         self.lockstep(batch, results, &mut []);
     }
 
-    /// One per bound of the scenario's [`crate::Constraints`].
+    /// One per bound of the experiment's [`crate::Constraints`].
     fn constraint_count(&self) -> usize {
         self.evaluator.constraints().bounds().len()
     }
 
     /// g_j = metric_j − bound_j of a full run of `position`.
     fn constraints(&self, position: &[f64], values: &mut [f64]) -> Result<(), ScenarioError> {
-        let run = self.evaluator.evaluate(position, None)?;
+        let run = self.evaluator.run_one(position, None)?;
         self.write_constraints(&run, values);
         Ok(())
     }
@@ -153,13 +177,12 @@ impl<M: PlantModel> Fitness for TuningFitness<M> {
     }
 }
 
-impl<M: PlantModel> TuningFitness<M> {
+impl<E: Experiment> TuningFitness<E> {
     /// g_j of `run` into `values`.
     fn write_constraints(&self, run: &Run, values: &mut [f64]) {
-        let ts = self.evaluator.closed_loop().config().ts;
         self.evaluator
             .constraints()
-            .write_values(&run.metrics, ts, values);
+            .write_values(&run.metrics, self.evaluator.ts(), values);
     }
 
     /// Runs `batch` in lockstep: `results[j]` gets particle j's evaluation and, unless
@@ -174,14 +197,10 @@ impl<M: PlantModel> TuningFitness<M> {
         let mut cutoffs = Vec::with_capacity(batch.len());
         let mut slots = Vec::with_capacity(batch.len());
         for (slot, (position, limit)) in batch.positions().zip(batch.cutoffs()).enumerate() {
-            let built = self.evaluator.controller(position).and_then(|controller| {
-                let cutoff = if limit.is_finite() {
-                    Some(Cutoff::new(self.criterion, limit)?)
-                } else {
-                    None
-                };
-                Ok((controller, cutoff))
-            });
+            let built = self
+                .evaluator
+                .controller(position)
+                .and_then(|controller| Ok((controller, self.cutoff(limit)?)));
             match built {
                 Ok((controller, cutoff)) => {
                     controllers.push(controller);
@@ -189,13 +208,14 @@ impl<M: PlantModel> TuningFitness<M> {
                     slots.push(slot);
                 }
                 Err(e) => {
+                    let e = self.failures.count(e);
                     if let Some(result) = results.get_mut(slot) {
                         *result = Err(e);
                     }
                 }
             }
         }
-        let runs = self.evaluator.evaluate_lockstep(&mut controllers, &cutoffs);
+        let runs = self.evaluator.lockstep(&mut controllers, &cutoffs);
         let k = self.constraint_count();
         for (slot, run) in slots.into_iter().zip(runs) {
             if k > 0
@@ -208,6 +228,70 @@ impl<M: PlantModel> TuningFitness<M> {
             }
         }
     }
+}
+
+/// The failed evaluations of a tuning, counted per reason: the reason is the error's message
+/// with its numbers left out (`"the closed loop diverged at t = # s: control input u = # is
+/// not finite"`), so failures of one kind count together whatever their values. The counts
+/// are sums, so they do not depend on threads; after a resume from a checkpoint they cover the
+/// resumed part of the run.
+#[derive(Debug, Default)]
+pub struct Failures(Mutex<BTreeMap<String, usize>>);
+
+impl Failures {
+    /// Counts `error` under its reason.
+    pub fn record(&self, error: &ScenarioError) {
+        let reason = reason_of(&error.to_string());
+        *self
+            .0
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .entry(reason)
+            .or_insert(0) += 1;
+    }
+
+    /// Counts `error` under its reason and hands it back.
+    pub fn count(&self, error: ScenarioError) -> ScenarioError {
+        self.record(&error);
+        error
+    }
+
+    /// The counts so far, by reason.
+    #[must_use]
+    pub fn counts(&self) -> BTreeMap<String, usize> {
+        self.0
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .clone()
+    }
+}
+
+/// `message` with every number replaced by `#`.
+fn reason_of(message: &str) -> String {
+    let mut out = String::with_capacity(message.len());
+    let mut chars = message.chars().peekable();
+    let mut in_number = false;
+    while let Some(c) = chars.next() {
+        let starts = c.is_ascii_digit()
+            || (matches!(c, '-' | '+' | '.') && chars.peek().is_some_and(char::is_ascii_digit));
+        let continues = in_number
+            && (c.is_ascii_digit()
+                || matches!(c, '.' | 'e' | 'E')
+                || (matches!(c, '-' | '+') && out.ends_with('#')));
+        if starts || continues {
+            if !in_number {
+                out.push('#');
+                in_number = true;
+            }
+        } else {
+            in_number = false;
+            out.push(c);
+        }
+    }
+    for word in ["NaN", "inf"] {
+        out = out.replace(&format!("-{word}"), "#").replace(word, "#");
+    }
+    out
 }
 
 /// The knobs of a tuning run. [`TuneSettings::default`] is SPEC §5 with seed 1.
@@ -251,10 +335,10 @@ impl Default for TuneSettings {
 /// What [`tune`] found and what it cost.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TuneResult {
-    /// The controller tuned.
-    pub controller: ControllerKind,
+    /// The registered controller tuned (`None` for a user's [`Experiment`]).
+    pub controller: Option<ControllerKind>,
     /// The search box, in gain order.
-    pub bounds: &'static [GainBound],
+    pub bounds: Vec<GainBound>,
     /// The best gains p_g, in the order of [`ControllerConfig::gains`].
     pub gains: Vec<f64>,
     /// Their cost.
@@ -265,8 +349,11 @@ pub struct TuneResult {
     pub evaluations: usize,
     /// Evaluations abandoned at their cutoff.
     pub abandoned: usize,
-    /// Evaluations that failed (diverged runs, ranked +∞).
+    /// Evaluations that failed (diverged runs, gains the controller refused; ranked +∞).
     pub failed: usize,
+    /// The failed evaluations counted per reason (the reason's message with its numbers left
+    /// out, [`Failures`]); the counts add up to `failed` in a run that was not resumed.
+    pub failures: BTreeMap<String, usize>,
     /// The last generation run.
     pub generations: usize,
     /// Why the swarm stopped.
@@ -286,6 +373,14 @@ pub struct TuneResult {
     /// The best gains' constraint values g_j = metric_j − bound_j, in
     /// [`crate::Constraints::bounds`] order (empty without constraints).
     pub constraint_values: Vec<f64>,
+}
+
+impl TuneResult {
+    /// The registered controller's name, or `"custom"` for a user's [`Experiment`].
+    #[must_use]
+    pub fn controller_name(&self) -> &'static str {
+        self.controller.map_or("custom", ControllerKind::name)
+    }
 }
 
 /// Tunes `controller`'s gains by PSO (Algorithm 1, Eqs. 11–15) on `scenario`: SPEC §5's
@@ -371,14 +466,13 @@ fn tune_inner<O: Observer + ?Sized>(
         fn visit<M: PlantModel>(self, _model: &M) -> Self::Output {
             let fitness =
                 TuningFitness::new(self.scenario.evaluator_of::<M>()?, self.settings.criterion);
-            let periods = fitness.evaluator().closed_loop().periods() as u64;
+            let simulated = || fitness.simulated_periods();
             swarm(
-                self.kind,
+                Some(self.kind),
                 &fitness,
                 self.settings,
                 self.observer,
-                periods,
-                &|| fitness.simulated_periods(),
+                Work::of(&fitness, &simulated),
                 self.checkpoints,
             )
         }
@@ -413,31 +507,115 @@ where
     O: Observer + ?Sized,
 {
     swarm(
-        kind,
+        Some(kind),
         fitness,
         settings,
         observer,
-        periods_per_evaluation,
-        &simulated_periods,
+        Work {
+            bounds: kind.search_bounds(),
+            periods_per_evaluation,
+            simulated_periods: &simulated_periods,
+            failures: None,
+        },
         None,
     )
 }
 
+/// Tunes the gains of any [`Experiment`] (a user's [`crate::Setup`], say) by the swarm of
+/// [`tune`] over the experiment's search box ([`Experiment::gains`]), holding its
+/// [`Experiment::constraints`] by Deb's rules: the same settings, the same reproducibility
+/// (bit-identical on any number of threads and with or without early abandon).
+///
+/// # Errors
+/// [`ScenarioError::Pso`] for swarm settings that do not build;
+/// [`ScenarioError::EveryEvaluationFailed`] if no evaluation succeeded, with the failure at
+/// the swarm's best position and the failures counted per reason.
+pub fn tune_experiment<E: Experiment, O: Observer + ?Sized>(
+    experiment: &E,
+    settings: &TuneSettings,
+    observer: &mut O,
+) -> Result<TuneResult, ScenarioError> {
+    let fitness = TuningFitness::new(Borrowed(experiment), settings.criterion);
+    let simulated = || fitness.simulated_periods();
+    swarm(
+        None,
+        &fitness,
+        settings,
+        observer,
+        Work::of(&fitness, &simulated),
+        None,
+    )
+}
+
+/// An experiment by reference (the fitness owns its experiment).
+#[derive(Debug)]
+struct Borrowed<'a, E>(&'a E);
+
+impl<E: Experiment> Experiment for Borrowed<'_, E> {
+    type Controller = E::Controller;
+    fn gains(&self) -> &[GainBound] {
+        self.0.gains()
+    }
+    fn controller(&self, gains: &[f64]) -> Result<E::Controller, ScenarioError> {
+        self.0.controller(gains)
+    }
+    fn lockstep(&self, controllers: &mut [E::Controller], cutoffs: &[Option<Cutoff>]) -> Vec<Run> {
+        self.0.lockstep(controllers, cutoffs)
+    }
+    fn periods(&self) -> usize {
+        self.0.periods()
+    }
+    fn ts(&self) -> f64 {
+        self.0.ts()
+    }
+    fn constraints(&self) -> crate::Constraints {
+        self.0.constraints()
+    }
+}
+
+/// What a swarm's result reports of its fitness: the search box and the work counters.
+pub(crate) struct Work<'a> {
+    /// The search box, in gain order.
+    pub(crate) bounds: &'a [GainBound],
+    /// Control periods of one full evaluation.
+    pub(crate) periods_per_evaluation: u64,
+    /// Control periods simulated so far.
+    pub(crate) simulated_periods: &'a dyn Fn() -> u64,
+    /// The failures counted per reason, if the fitness counts them.
+    pub(crate) failures: Option<&'a Failures>,
+}
+
+impl<'a> Work<'a> {
+    /// The counters of a [`TuningFitness`], with `simulated` reading its periods.
+    fn of<E: Experiment>(fitness: &'a TuningFitness<E>, simulated: &'a dyn Fn() -> u64) -> Self {
+        Self {
+            bounds: fitness.evaluator.gains(),
+            periods_per_evaluation: fitness.evaluator.periods() as u64,
+            simulated_periods: simulated,
+            failures: Some(&fitness.failures),
+        }
+    }
+}
+
 /// [`run_swarm`], optionally checkpointed: one code path for every tuning.
 pub(crate) fn swarm<F, O>(
-    kind: ControllerKind,
+    kind: Option<ControllerKind>,
     fitness: &F,
     settings: &TuneSettings,
     observer: &mut O,
-    periods_per_evaluation: u64,
-    simulated_periods: &dyn Fn() -> u64,
+    work: Work<'_>,
     checkpoints: Option<(Checkpoints<'_>, CheckpointHeader)>,
 ) -> Result<TuneResult, ScenarioError>
 where
     F: Fitness<Error = ScenarioError>,
     O: Observer + ?Sized,
 {
-    let bounds = kind.search_bounds();
+    let Work {
+        bounds,
+        periods_per_evaluation,
+        simulated_periods,
+        failures,
+    } = work;
     let config = pso::Config::builder(bounds.iter().map(|b| (b.lower, b.upper)))
         .swarm_size(settings.particles)
         .max_generations(settings.generations)
@@ -495,11 +673,22 @@ where
             (result, periods_now(), wall_now())
         }
     };
+    let failures = failures.map(Failures::counts).unwrap_or_default();
     if result.evaluations > 0 && result.failed_evaluations == result.evaluations {
-        let reason = match fitness.cost(&result.best_position) {
+        let mut reason = match fitness.cost(&result.best_position) {
             Err(e) => e.to_string(),
             Ok(cost) => format!("the criterion is {cost}"),
         };
+        if !failures.is_empty() {
+            let counted: Vec<String> = failures
+                .iter()
+                .map(|(why, n)| format!("{n} × {why}"))
+                .collect();
+            reason.push_str(&format!(
+                " (the failures by reason: {})",
+                counted.join("; ")
+            ));
+        }
         return Err(ScenarioError::EveryEvaluationFailed {
             evaluations: result.evaluations,
             reason,
@@ -507,13 +696,14 @@ where
     }
     Ok(TuneResult {
         controller: kind,
-        bounds,
+        bounds: bounds.to_vec(),
         gains: result.best_position,
         fitness: result.best_fitness,
         criterion: settings.criterion,
         evaluations: result.evaluations,
         abandoned: result.abandoned_evaluations,
         failed: result.failed_evaluations,
+        failures,
         generations: result.generations,
         stop_reason: result.stop_reason,
         seed: settings.seed,

@@ -135,6 +135,30 @@ impl Spread {
         }
     }
 
+    /// Sample `index` of a user-defined set with seed `seed` ([`crate::Setup::family`]): one
+    /// draw from the stream `index` of `ChaCha8Rng::seed_from_u64(seed)`, the convention of
+    /// [`UncertaintySet::draw`], so a set is a pure function of (seed, index). For several
+    /// quantities per sample use [`Spread::each_at`].
+    #[must_use]
+    pub fn at(&self, seed: u64, index: usize) -> f64 {
+        self.draw(&mut Self::stream(seed, index))
+    }
+
+    /// Sample `index` of several quantities at once, drawn in order from the one stream of
+    /// [`Spread::at`] (the first equals `spreads[0].at(seed, index)`).
+    #[must_use]
+    pub fn each_at(spreads: &[Self], seed: u64, index: usize) -> Vec<f64> {
+        let mut rng = Self::stream(seed, index);
+        spreads.iter().map(|s| s.draw(&mut rng)).collect()
+    }
+
+    /// The stream `index` of `ChaCha8Rng::seed_from_u64(seed)`.
+    fn stream(seed: u64, index: usize) -> ChaCha8Rng {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(index as u64);
+        rng
+    }
+
     /// One draw from `rng`.
     fn draw(&self, rng: &mut ChaCha8Rng) -> f64 {
         match *self {
@@ -361,8 +385,7 @@ impl UncertaintySet {
     /// [`UncertaintySet::samples`].
     #[must_use]
     pub fn draw(&self, index: usize) -> Draw {
-        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-        rng.set_stream(index as u64);
+        let mut rng = Spread::stream(self.seed, index);
         let output = self.output.map(|s| s.draw(&mut rng));
         let relative = self
             .relative

@@ -192,7 +192,7 @@ fn a_short_seeded_pendulum_tuning_is_pinned() {
         ..TuneSettings::default()
     };
     let result = tune(&sc, &sc.controller, &settings, &mut ()).unwrap();
-    assert_eq!(result.controller, ControllerKind::Ismc);
+    assert_eq!(result.controller, Some(ControllerKind::Ismc));
     assert_eq!(result.criterion, Criterion::Ise);
     assert_eq!(result.evaluations, 24);
     let bits: Vec<u64> = result.gains.iter().map(|g| g.to_bits()).collect();

@@ -22,6 +22,7 @@ mod robust_order;
 mod robustness;
 mod tuning;
 mod uncertainty;
+mod user_plant;
 mod validation;
 mod vector;
 

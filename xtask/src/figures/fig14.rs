@@ -219,7 +219,7 @@ pub(crate) fn compute(
         let name = controller.kind.name();
         let Some(tuned) = robust
             .iter()
-            .find(|r| r.tuning.controller == controller.kind)
+            .find(|r| r.tuning.controller == Some(controller.kind))
         else {
             return Err(Error::Data(format!("fig14: no robust tuning of {name}")));
         };
@@ -382,7 +382,7 @@ pub(crate) fn summary(fig: &Fig14) -> Fig14Summary {
             .robust
             .iter()
             .map(|r| RobustTuningRow {
-                controller: r.tuning.controller.name(),
+                controller: r.tuning.controller_name(),
                 gains: r.tuning.gains.clone(),
                 fitness: r.tuning.fitness,
                 nominal_ise: r.cost.as_ref().map(|c| c.nominal),

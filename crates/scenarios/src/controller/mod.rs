@@ -32,11 +32,11 @@ mod ismc_rrcf_adaptive;
 mod pi_rrcf;
 mod pid;
 
-pub use self::ismc::StateIsmc;
+pub use self::ismc::{FeedForward, Held, IsmcDesign, StateIsmc};
 pub use self::ismc_rrcf::IsmcRrcf;
 pub use self::ismc_rrcf_adaptive::AdaptiveIsmcRrcf;
 pub use self::pi_rrcf::{PiGains, PiRrcf, Realization};
-pub use self::pid::{Pid, PidGains};
+pub use self::pid::{Pid, PidDesign, PidGains};
 
 use serde::{Deserialize, Serialize};
 

@@ -272,6 +272,61 @@ impl<M: PlantModel> Drives<M> for Pid {
     }
 }
 
+/// PID as a [`crate::Design`] for any plant ([`Pid::design`]): gains Kp, Ki, Kd over the
+/// box of [`Registered::BOUNDS`] unless [`crate::Setup::with_bounds`] overrides it, the
+/// derivative filter τ_d ([`Pid::DERIVATIVE_FILTER`] by default) and anti-windup (on by
+/// default).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PidDesign {
+    derivative_filter: f64,
+    anti_windup: bool,
+}
+
+impl Pid {
+    /// PID for any plant, to tune in a [`crate::Setup`]: τ_d = [`Pid::DERIVATIVE_FILTER`],
+    /// anti-windup on.
+    #[must_use]
+    pub fn design() -> PidDesign {
+        PidDesign {
+            derivative_filter: Self::DERIVATIVE_FILTER,
+            anti_windup: true,
+        }
+    }
+}
+
+impl PidDesign {
+    /// The design with derivative filter τ_d \[s\].
+    ///
+    /// # Errors
+    /// [`ScenarioError::InvalidTimeConstant`] unless τ_d is finite and > 0.
+    pub fn with_derivative_filter(mut self, tau_d: f64) -> Result<Self, ScenarioError> {
+        check_time_constant("derivative_filter", tau_d)?;
+        self.derivative_filter = tau_d;
+        Ok(self)
+    }
+
+    /// The design with anti-windup on (the default) or off.
+    #[must_use]
+    pub fn with_anti_windup(mut self, on: bool) -> Self {
+        self.anti_windup = on;
+        self
+    }
+}
+
+impl<X> crate::Design<X> for PidDesign {
+    type Controller = Pid;
+
+    fn gains(&self) -> &[GainBound] {
+        Pid::BOUNDS
+    }
+
+    fn build(&self, gains: &[f64]) -> Result<Pid, ScenarioError> {
+        Ok(Pid::new(PidGains::from_slice(gains)?)
+            .with_derivative_filter(self.derivative_filter)?
+            .with_anti_windup(self.anti_windup))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

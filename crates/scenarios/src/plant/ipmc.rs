@@ -51,6 +51,16 @@ impl PlantModel for Parameters {
 
     controller_enum_forwarding!(vector: crate::simulate::vector_lockstep);
 
+    fn lockstep_plants<R: crate::Signal, D: crate::Signal>(
+        closed_loop: &crate::ClosedLoop<R, D, TruePlant>,
+        plants: &[TruePlant],
+        groups: &[usize],
+        controllers: &mut [AnyController],
+        cutoffs: &[Option<crate::Cutoff>],
+    ) -> Option<Vec<crate::Run>> {
+        crate::simulate::lockstep_plants(closed_loop, plants, groups, controllers, cutoffs)
+    }
+
     fn parameter_mut(&mut self, name: &str) -> Option<&mut f64> {
         self.field_mut(name).ok()
     }
