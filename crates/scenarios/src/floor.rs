@@ -3,7 +3,9 @@
 
 use serde::Serialize;
 
-use crate::{ContinuousPlant, Scenario, ScenarioError, Signal, StateVector, TruePlant};
+use crate::{
+    ClosedLoop, ContinuousPlant, Scenario, ScenarioError, Signal, StateVector, TruePlant, Waveform,
+};
 
 /// The costs of the one-step-ahead greedy controller of [`ise_floor`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -32,19 +34,50 @@ const BISECTION_STEPS: usize = 200;
 /// smaller |e_k| at any sample than this one (`docs/CONTROLLERS.md` gives the argument), so it
 /// is the minimum ISE and IAE of any causal controller without preview. With unbounded input
 /// it is Ts·(r(0)² + Σ Δr²), 3.0e-4 on the paper's reference. The actuator's rate limit is
-/// ignored (it would break the argument).
+/// ignored (it would break the argument). [`ise_floor_of`] is the same floor for a plant of
+/// your own.
 ///
 /// # Errors
 /// The scenario's validation errors.
 pub fn ise_floor(scenario: &Scenario) -> Result<Floor, ScenarioError> {
     scenario.validate()?;
     let plant = TruePlant::exact(scenario.model()?);
-    let grid = scenario.simulation;
-    let periods = grid.periods()?;
+    let closed_loop = ClosedLoop::new(
+        plant,
+        scenario.reference.clone(),
+        Waveform::default(),
+        scenario.simulation,
+    )?
+    .with_actuator(scenario.actuator)?;
+    ise_floor_of(&closed_loop)
+}
+
+/// The floor of [`ise_floor`] for the plant, reference, grid and actuator bounds of any
+/// closed loop whose plant has a scalar state (its disturbance, sensor and rate limit are
+/// ignored).
+///
+/// It is a floor, the least ISE and IAE of any causal controller without preview, where the
+/// argument of [`ise_floor`] holds: a first-order plant (the compiler holds the state to
+/// `f64`) whose output one period ahead, y_{k+1}, does not decrease as the held input u_k
+/// increases, on the whole actuator range. For a plant that falls outside, it is the cost of
+/// the greedy controller only. Inputs that take a step out of the plant's domain count as
+/// undershooting the reference.
+///
+/// # Errors
+/// [`ScenarioError::InvalidHorizon`] if the greedy input itself leaves the plant's domain.
+pub fn ise_floor_of<R, D, P>(closed_loop: &ClosedLoop<R, D, P>) -> Result<Floor, ScenarioError>
+where
+    R: Signal,
+    D: Signal,
+    P: ContinuousPlant<State = f64>,
+{
+    let plant = closed_loop.plant();
+    let grid = *closed_loop.config();
+    let periods = closed_loop.periods();
     let ts = grid.ts;
     let h = ts / f64::from(grid.substeps);
-    let (lower, upper) = (scenario.actuator.lower, scenario.actuator.upper);
-    let reference = &scenario.reference;
+    let (lower, upper) = (closed_loop.actuator().lower, closed_loop.actuator().upper);
+    let reference = closed_loop.reference();
     let step = |x: f64, u: f64| -> Option<f64> {
         let mut x = x;
         for _ in 0..grid.substeps {

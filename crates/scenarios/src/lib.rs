@@ -114,7 +114,7 @@ pub use crate::controller::{
 };
 pub use crate::error::ScenarioError;
 pub use crate::experiment::{Design, Experiment, Setup};
-pub use crate::floor::{Floor, ise_floor};
+pub use crate::floor::{Floor, ise_floor, ise_floor_of};
 pub use crate::montecarlo::{
     DIVERGED_PENALTY, Family, MonteCarlo, MonteCarloSummary, RunInfo, SampleOutcome, SampleRecord,
     SampleSource, ScenarioSamples, Shard, Stats, parse_records, quantile, record_line,

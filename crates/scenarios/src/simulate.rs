@@ -449,6 +449,12 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
         &self.plant
     }
 
+    /// The reference r(t).
+    #[must_use]
+    pub fn reference(&self) -> &R {
+        &self.reference
+    }
+
     /// This loop with another plant: the same grid, signals (sharing their table), stages and
     /// noise (a sample of an uncertainty set).
     #[must_use]

@@ -310,3 +310,55 @@ fn a_user_tuning_in_which_every_evaluation_fails_is_an_error_counting_its_reason
     );
     assert!(reason.contains("is not finite"), "{reason}");
 }
+
+/// ẋ = −x + u + d, y = x.
+#[derive(Debug, Clone, Copy)]
+struct Lag;
+
+impl scenarios::ContinuousPlant for Lag {
+    type State = f64;
+    type Point = ();
+    fn initial_state(&self) -> f64 {
+        0.0
+    }
+    fn point(&self, _: &f64) {}
+    fn output(&self, x: &f64, (): &()) -> f64 {
+        *x
+    }
+    fn rhs(&self, x: &f64, (): &(), u: f64, d: f64) -> f64 {
+        -x + u + d
+    }
+}
+
+#[test]
+fn the_ise_floor_of_a_first_order_user_plant_bounds_its_tuned_pid() {
+    let loop_of = |limit: f64| {
+        ClosedLoop::new(
+            Lag,
+            Waveform::step(0.5, 0.0),
+            Waveform::default(),
+            grid(3.0),
+        )
+        .unwrap()
+        .with_actuator(scenarios::Actuator::symmetric(limit).unwrap())
+        .unwrap()
+    };
+    // Unbounded enough: the greedy input lands on r one period after the step, so the floor
+    // is Ts·r(0)² = 1e-3 · 0.25.
+    let free = scenarios::ise_floor_of(&loop_of(1e9)).unwrap();
+    assert!((free.ise - 2.5e-4).abs() < 1e-12, "{free:?}");
+    assert_eq!(free.saturated_periods, 0);
+    // |u| ≤ 1 cannot lift y to 0.5 in one period: the floor rises and saturates.
+    let limited = scenarios::ise_floor_of(&loop_of(1.0)).unwrap();
+    assert!(
+        limited.ise > 10.0 * free.ise && limited.saturated_periods > 0,
+        "{limited:?}"
+    );
+    let setup = Setup::new(loop_of(1.0), Pid::design());
+    let tuned = tune_experiment(&setup, &small(), &mut ()).unwrap();
+    assert!(
+        tuned.fitness >= limited.ise,
+        "{} < {limited:?}",
+        tuned.fitness
+    );
+}
