@@ -65,6 +65,11 @@ pub trait StateVector: Copy + std::fmt::Debug + PartialEq + Send + Sync + 'stati
 
     /// The components, for recording (a trajectory CSV has one column per component).
     fn components(&self) -> impl Iterator<Item = f64>;
+
+    /// `self` with `noise[i]` added to component i (x_i + n_i), as the sensor's state noise
+    /// reaches a controller; a component without an entry in `noise` is left as it is.
+    #[must_use]
+    fn perturbed(self, noise: &[f64]) -> Self;
 }
 
 impl StateVector for f64 {
@@ -84,6 +89,11 @@ impl StateVector for f64 {
 
     fn components(&self) -> impl Iterator<Item = f64> {
         std::iter::once(*self)
+    }
+
+    #[inline]
+    fn perturbed(self, noise: &[f64]) -> Self {
+        noise.first().map_or(self, |n| self + n)
     }
 }
 
@@ -116,6 +126,15 @@ impl<const N: usize> StateVector for [f64; N] {
 
     fn components(&self) -> impl Iterator<Item = f64> {
         self.iter().copied()
+    }
+
+    #[inline]
+    fn perturbed(self, noise: &[f64]) -> Self {
+        let mut out = self;
+        for (o, n) in out.iter_mut().zip(noise) {
+            *o += n;
+        }
+        out
     }
 }
 

@@ -5,7 +5,9 @@ use ipmc_plant::PlantError;
 use ismc::IsmcError;
 use serde::{Deserialize, Serialize};
 
-use crate::{Actuator, ContinuousPlant, Controller, ScenarioError, Sensor, Signal, TruePlant};
+use crate::{
+    Actuator, ContinuousPlant, Controller, ScenarioError, Sensor, Signal, StateVector, TruePlant,
+};
 
 mod lockstep;
 mod vector;
@@ -168,6 +170,16 @@ pub enum Divergence {
         /// The offending value.
         value: f64,
     },
+    /// The plant's output y_k = h(x_k) ([`ContinuousPlant::output`]) is not finite: the run
+    /// ends at t_k, before the controller sees it or the metrics count it.
+    #[error(
+        "plant output y = {value} is not finite; the plant's output function h(x_k) gave it, \
+         and the run stops before the controller sees it"
+    )]
+    NonFiniteOutput {
+        /// The offending output.
+        value: f64,
+    },
     /// The ISMC law could not be evaluated.
     #[error(transparent)]
     Controller(IsmcError),
@@ -182,8 +194,8 @@ pub enum Outcome {
     /// The run stopped at time `t` \[s\] because of `reason`. Nothing is clamped: the metrics
     /// cover the periods simulated before.
     Diverged {
-        /// When: t_k for a reference or control failure, the end of the RK4 sub-step for a
-        /// state failure.
+        /// When: t_k for a reference, output or control failure, the end of the RK4 sub-step
+        /// for a state or disturbance failure.
         t: f64,
         /// Why.
         reason: Divergence,
@@ -339,10 +351,11 @@ pub fn convergence_time<X>(samples: &[Sample<X>], band: f64, until: f64) -> Opti
 /// share it across threads).
 ///
 /// Per control period k, with t_k = k·Ts and x_0 = [`ContinuousPlant::initial_state`]:
-/// y_k = the plant's output, the controller sees y_k through the [`Sensor`] and gives the
-/// command u_k (and s_k), the [`Actuator`] applies it, and the applied input is held over the
-/// period while the plant takes `substeps` RK4 steps of h = Ts/substeps with d evaluated at
-/// t, t + h/2, t + h/2, t + h.
+/// y_k = the plant's output (a non-finite y_k ends the run, [`Divergence::NonFiniteOutput`]),
+/// the controller sees y_k and x_k through the [`Sensor`] and gives the command u_k (and s_k),
+/// the [`Actuator`] applies it, and the applied input is held over the period while the plant
+/// takes `substeps` RK4 steps of h = Ts/substeps with d evaluated at t, t + h/2, t + h/2,
+/// t + h.
 ///
 /// There is one kernel: [`ClosedLoop::run`] is the one-lane case of
 /// [`ClosedLoop::run_lockstep`], and the two give bit-identical trajectories.
@@ -358,6 +371,10 @@ pub struct ClosedLoop<R, D, P = TruePlant> {
     sensor: Sensor,
     /// n_k of the sensor, one per period (empty without noise).
     noise: Vec<f64>,
+    /// The sensor's state noise, `state_components` values per period (empty without it).
+    state_noise: Vec<f64>,
+    /// The number of components of the plant's state.
+    state_components: usize,
     /// Which kernel runs lockstep batches that have a vector form.
     simd: SimdPath,
     /// The signals on the grid, evaluated once for the vector kernel.
@@ -381,6 +398,7 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
         reference.validate()?;
         disturbance.validate()?;
         let onsets = disturbance.onsets();
+        let state_components = plant.initial_state().components().count();
         Ok(Self {
             plant,
             reference,
@@ -391,6 +409,8 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
             actuator: Actuator::IDEAL,
             sensor: Sensor::IDEAL,
             noise: Vec::new(),
+            state_noise: Vec::new(),
+            state_components,
             simd: SimdPath::Auto,
             signals: vector::SignalTable::default(),
         })
@@ -420,13 +440,14 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
         Ok(self)
     }
 
-    /// The loop with this sensor; its noise sequence is drawn here, once.
+    /// The loop with this sensor; its noise sequences (output and state) are drawn here, once.
     ///
     /// # Errors
     /// As [`Sensor::validate`].
     pub fn with_sensor(mut self, sensor: Sensor) -> Result<Self, ScenarioError> {
         sensor.validate()?;
         self.noise = sensor.noise_sequence(self.periods);
+        self.state_noise = sensor.state_noise_sequence(self.periods, self.state_components);
         self.sensor = sensor;
         Ok(self)
     }
@@ -464,6 +485,8 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
             && self.actuator == other.actuator
             && self.sensor == other.sensor
             && self.noise == other.noise
+            && self.state_noise == other.state_noise
+            && self.state_components == other.state_components
             && self.simd == other.simd
     }
 

@@ -1,7 +1,7 @@
 //! Numerical faults are reported, never hidden, so a failed run cannot pass for a good one: a
-//! closed-loop run whose state leaves the plant's domain, or whose reference, disturbance or
-//! control turns non-finite, ends as `Diverged { t, reason }` with the metrics of the periods
-//! before; random ISMC gains across and far beyond the PSO box never panic and never give a NaN
+//! closed-loop run whose state leaves the plant's domain, or whose reference, disturbance,
+//! plant output or control turns non-finite, ends as `Diverged { t, reason }` with the metrics
+//! of the periods before; random ISMC gains across and far beyond the PSO box never panic and never give a NaN
 //! metric; a diverged candidate costs +∞ and the swarm keeps going. Seeded, so CI is
 //! deterministic.
 
@@ -10,8 +10,9 @@ use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
 use pso::{Fitness, Recorder};
 use scenarios::{
-    ClosedLoop, Criterion, Divergence, IsmcRrcf, Metrics, Outcome, Scenario, ScenarioError, Signal,
-    SimulationConfig, TruePlant, TuningFitness,
+    Action, ClosedLoop, ContinuousPlant, Controller, Criterion, Divergence, IsmcRrcf, Metrics,
+    Observation, Outcome, Sample, Scenario, ScenarioError, Signal, SimulationConfig, TruePlant,
+    TuningFitness,
 };
 
 /// Cases of the gain fuzz; `docs/RELIABILITY.md` counts them.
@@ -275,4 +276,115 @@ fn a_diverged_candidate_costs_infinity_and_the_swarm_keeps_going() {
         .unwrap();
     assert!(best.outcome.is_completed());
     assert_eq!(best.metrics.ise, result.best_fitness);
+}
+
+/// A user's plant, ẋ₀ = u − x₀ with a clock ẋ₁ = 1, whose output y = x₀ turns NaN once the
+/// clock reaches `breaks_at`, while its state stays finite.
+struct OutputBreaksAt {
+    breaks_at: f64,
+}
+
+impl ContinuousPlant for OutputBreaksAt {
+    type State = [f64; 2];
+    type Point = ();
+
+    fn initial_state(&self) -> [f64; 2] {
+        [0.0, 0.0]
+    }
+
+    fn point(&self, _x: &[f64; 2]) {}
+
+    fn output(&self, x: &[f64; 2], (): &()) -> f64 {
+        if x[1] < self.breaks_at {
+            x[0]
+        } else {
+            f64::NAN
+        }
+    }
+
+    fn rhs(&self, x: &[f64; 2], (): &(), u: f64, _d: f64) -> [f64; 2] {
+        [u - x[0], 1.0]
+    }
+}
+
+/// u = 2·(r − y), counting its calls; it fails the test if it ever sees a non-finite output.
+struct Proportional {
+    calls: usize,
+}
+
+impl Controller<[f64; 2]> for Proportional {
+    fn reset(&mut self, _ts: f64) {
+        self.calls = 0;
+    }
+
+    fn control(&mut self, obs: &Observation<[f64; 2]>) -> Result<Action, Divergence> {
+        assert!(
+            obs.output.is_finite(),
+            "the controller saw y = {}",
+            obs.output
+        );
+        self.calls += 1;
+        Ok(Action {
+            u: 2.0 * (obs.reference - obs.output),
+            surface: None,
+        })
+    }
+}
+
+#[test]
+fn a_plant_output_that_turns_non_finite_ends_the_run_before_the_controller_sees_it() {
+    // The clock passes 0.0105 between t = 0.010 and t = 0.011: y_11 is NaN.
+    let plant = OutputBreaksAt { breaks_at: 0.0105 };
+    let reference = BreaksAt {
+        at: f64::INFINITY,
+        value: 0.0,
+    };
+    let cl = ClosedLoop::new(plant, reference, Zero, grid()).unwrap();
+    let mut controller = Proportional { calls: 0 };
+    let mut samples: Vec<Sample<[f64; 2]>> = Vec::new();
+    let run = cl.run(&mut controller, None, &mut samples);
+    match &run.outcome {
+        Outcome::Diverged {
+            t,
+            reason: reason @ Divergence::NonFiniteOutput { value },
+        } => {
+            approx::assert_relative_eq!(*t, 0.011, max_relative = 1e-12);
+            assert!(value.is_nan());
+            assert!(
+                reason
+                    .to_string()
+                    .starts_with("plant output y = NaN is not finite; "),
+                "{reason}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    // Periods 0 … 10 were controlled and counted, and only they.
+    assert_eq!(controller.calls, 11);
+    assert_eq!(samples.len(), 11);
+    assert_eq!(run.metrics.periods, 11);
+    assert!(finite_metrics(&run.metrics));
+    assert!(run.metrics.ise > 0.0);
+    // The metrics are those of the same loop whose output never breaks, cut at period 11.
+    let whole = ClosedLoop::new(
+        OutputBreaksAt {
+            breaks_at: f64::INFINITY,
+        },
+        BreaksAt {
+            at: f64::INFINITY,
+            value: 0.0,
+        },
+        Zero,
+        SimulationConfig {
+            horizon: 0.011,
+            ..grid()
+        },
+    )
+    .unwrap()
+    .evaluate(&mut Proportional { calls: 0 }, None);
+    assert_eq!(whole.outcome, Outcome::Completed);
+    assert_eq!(
+        scalar_metrics(&whole.metrics).map(f64::to_bits),
+        scalar_metrics(&run.metrics).map(f64::to_bits)
+    );
 }

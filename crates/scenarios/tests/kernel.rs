@@ -76,6 +76,7 @@ fn ipmc_one_lane_runs_equal_the_batch_for_every_controller() {
         noise: 1e-3,
         quantization: 0.0,
         seed: 3,
+        ..Sensor::IDEAL
     };
     let closed_loop = real.closed_loop().unwrap();
     assert_one_lane_equals_batch(&closed_loop, &ipmc_controllers(&real), "real stages");
@@ -132,6 +133,7 @@ fn the_actuator_clips_and_the_metrics_use_the_true_output() {
         noise: 1e-3,
         quantization: 0.0,
         seed: 11,
+        ..Sensor::IDEAL
     };
     let (mut controller, run, samples) = paper_run(&scenario);
     assert_eq!(run.outcome, Outcome::Completed);
@@ -307,4 +309,104 @@ fn ipmc_evaluator_batches_equal_one_lane_runs() {
     for (g, run) in gains.iter().zip(&batch) {
         assert_eq!(&evaluator.evaluate(g, None).unwrap(), run);
     }
+}
+
+/// The run of the pendulum's state-feedback ISMC ([`scenarios::StateIsmc`], the scenario's
+/// gains) on `scenario`, with its samples.
+fn pendulum_ismc_run(scenario: &Scenario) -> (Run, Vec<Sample<[f64; 2]>>) {
+    let closed_loop = scenario
+        .closed_loop_of::<scenarios::PendulumParameters>()
+        .unwrap();
+    let controller = scenario
+        .evaluator_of::<scenarios::PendulumParameters>()
+        .unwrap()
+        .controller(&scenario.controller.gains)
+        .unwrap();
+    let scenarios::PendulumController::Ismc(mut ismc) = controller else {
+        panic!("the pendulum scenario's controller is its ISMC, got {controller:?}")
+    };
+    let mut samples = Vec::new();
+    let run = closed_loop.run(&mut ismc, None, &mut samples);
+    (run, samples)
+}
+
+/// The bits of a run's scalar metrics.
+fn metric_bits(run: &Run) -> [u64; 7] {
+    let m = &run.metrics;
+    [
+        m.ise,
+        m.iae,
+        m.itae,
+        m.itse,
+        m.control_variation,
+        m.peak_control,
+        m.overshoot,
+    ]
+    .map(f64::to_bits)
+}
+
+#[test]
+fn state_noise_reaches_the_pendulums_state_feedback_ismc_seeded_and_reproducible_bit_for_bit() {
+    // `[sensor] state_noise` in TOML: σ_x on θ [rad] and θ̇ [rad/s], no output noise.
+    let text = format!(
+        "{}\n[sensor]\nstate_noise = 0.01\nseed = 3\n",
+        include_str!("../scenarios/pendulum.toml")
+    );
+    let mut noisy = Scenario::from_toml_str(&text, "noisy.toml").unwrap();
+    assert_eq!(
+        noisy.sensor,
+        Sensor {
+            state_noise: 0.01,
+            seed: 3,
+            ..Sensor::IDEAL
+        }
+    );
+    noisy.simulation.horizon = 2.0;
+    let mut quiet = noisy.clone();
+    quiet.sensor = Sensor::IDEAL;
+    let (clean, clean_samples) = pendulum_ismc_run(&quiet);
+    let (run, samples) = pendulum_ismc_run(&noisy);
+    assert_eq!(clean.outcome, Outcome::Completed);
+    assert_eq!(run.outcome, Outcome::Completed);
+    // The ISMC reads only the state, so the run differs only because the noise reaches it.
+    assert_ne!(metric_bits(&run), metric_bits(&clean));
+    assert_ne!(
+        samples[0].command.to_bits(),
+        clean_samples[0].command.to_bits()
+    );
+    // The output is not touched, and the samples and metrics are on the true output and state.
+    for s in &samples {
+        assert_eq!(s.measured.to_bits(), s.output.to_bits());
+        assert_eq!(s.output.to_bits(), s.state[0].to_bits());
+    }
+    // The same seed: the same run, bit for bit, from a freshly built loop.
+    let (again, again_samples) = pendulum_ismc_run(&noisy);
+    assert_eq!(metric_bits(&again), metric_bits(&run));
+    assert_eq!(
+        again_samples
+            .iter()
+            .map(|s| s.input.to_bits())
+            .collect::<Vec<_>>(),
+        samples
+            .iter()
+            .map(|s| s.input.to_bits())
+            .collect::<Vec<_>>()
+    );
+    // Another seed: another run.
+    let mut reseeded = noisy.clone();
+    reseeded.sensor.seed = 4;
+    let (other, _) = pendulum_ismc_run(&reseeded);
+    assert_eq!(other.outcome, Outcome::Completed);
+    assert_ne!(metric_bits(&other), metric_bits(&run));
+    // One lane alone equals the batch with the state noise on (the stages' kernel instance).
+    let closed_loop = noisy
+        .closed_loop_of::<scenarios::PendulumParameters>()
+        .unwrap();
+    assert_one_lane_equals_batch(&closed_loop, &pendulum_controllers(&noisy), "state noise");
+    // A sensor without state noise prints as before the field existed (fingerprints hash it).
+    assert!(
+        format!("{quiet:?}").contains("sensor: Sensor { noise: 0.0, quantization: 0.0, seed: 0 }"),
+        "{quiet:?}"
+    );
+    assert!(format!("{noisy:?}").contains("seed: 3, state_noise: 0.01 }"));
 }

@@ -110,6 +110,7 @@ fn settings() -> Vec<(&'static str, Scenario)> {
         noise: 1e-3,
         quantization: 1e-4,
         seed: 5,
+        ..Sensor::IDEAL
     };
     lab.uncertainty = Uncertainty {
         output: 0.05,
@@ -415,5 +416,69 @@ fn a_tuning_finds_the_same_gains_on_every_path() {
     });
     for (path, result) in PATHS.iter().zip(&results) {
         assert_eq!(result, &results[0], "{path:?} against the scalar lockstep");
+    }
+}
+
+#[test]
+fn lanes_whose_output_turns_non_finite_leave_with_the_same_bits_on_every_path() {
+    // An output uncertainty of ±f64::MAX makes Δ·√G(x) overflow once x has left 0 far enough:
+    // in period 1 some lanes' y is ±∞ (ended before their controller runs), others' command
+    // is (ended on it), and some PI-RRCF lanes leave the domain; with and without the sensor
+    // stage (the lab's actuator would hold x too close to 0 for y to overflow).
+    for (name, mut scenario) in settings() {
+        scenario.actuator = Actuator::IDEAL;
+        for (kind, delta) in [
+            (ControllerKind::Pid, -f64::MAX),
+            (ControllerKind::PiRrcf, f64::MAX),
+        ] {
+            let gains = draws(kind, 9, 3);
+            let mut scenario = with_controller(
+                &short(scenario.clone(), 1.0),
+                ControllerConfig::new(kind, gains[0].clone()),
+            );
+            scenario.uncertainty.output = delta;
+            let [(_, scalar), ..] = runs_by_path(&scenario, &gains, &[]);
+            let output = |r: &Run| {
+                matches!(
+                    r.outcome,
+                    scenarios::Outcome::Diverged {
+                        t: 0.001,
+                        reason: scenarios::Divergence::NonFiniteOutput { .. }
+                    }
+                )
+            };
+            assert!(scalar.iter().any(output), "{name}, {kind:?}: {scalar:?}");
+            assert!(
+                !scalar.iter().all(output),
+                "{name}, {kind:?}: other lanes end otherwise"
+            );
+            assert!(
+                scalar
+                    .iter()
+                    .filter(|r| output(r))
+                    .all(|r| { r.metrics.periods == 1 && r.metrics.ise.is_finite() })
+            );
+            assert_paths_agree(&scenario, &gains, &[], &format!("{name}, {kind:?}"));
+        }
+    }
+}
+
+#[test]
+fn state_noise_reaches_ismc_rrcf_lanes_with_the_same_bits_on_every_path() {
+    // ISMC-RRCF reads the state (L_f h = −x/κ): the sensor's state noise changes its runs,
+    // and every path adds the same draw to every lane's x.
+    let (_, lab) = settings().pop().unwrap();
+    let lab = short(lab, 4.0);
+    let mut gains = draws(ControllerKind::IsmcRrcf, 9, 14);
+    gains[0] = vec![42.02, 90.68, 0.89, 0.34, 0.0013];
+    let config = ControllerConfig::new(ControllerKind::IsmcRrcf, gains[0].clone());
+    let quiet = with_controller(&lab, config);
+    let mut noisy = quiet.clone();
+    noisy.sensor.state_noise = 1e-3;
+    assert_paths_agree(&noisy, &gains, &[], "state noise");
+    let [(_, with), ..] = runs_by_path(&noisy, &gains, &[]);
+    let [(_, without), ..] = runs_by_path(&quiet, &gains, &[]);
+    for (j, (a, b)) in with.iter().zip(&without).enumerate() {
+        assert_ne!(format!("{a:?}"), format!("{b:?}"), "lane {j}");
     }
 }

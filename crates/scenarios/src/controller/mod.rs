@@ -56,8 +56,10 @@ pub struct Observation<X = f64> {
     /// The measured output y_k \[1/m\]: the plant's output (with the output uncertainty ΔN of
     /// Eq. 19 if any) through the sensor (noise, quantization).
     pub output: f64,
-    /// The plant state x_k, for state-feedback laws (the ISMC's L_f h(x) = −x/κ); the sensor's
-    /// noise applies to `output` only.
+    /// The measured plant state x_k, for state-feedback laws (the ISMC's L_f h(x) = −x/κ): the
+    /// true state plus the sensor's state noise σ_x·z_k,i on each component i
+    /// ([`crate::Sensor::state_noise`]; without it, the true state). The output's noise and
+    /// quantization do not apply to it.
     pub state: X,
     /// u_{k−1} as the actuator applied it (0 at k = 0).
     pub applied: f64,

@@ -144,14 +144,31 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
             } else {
                 0.0
             };
+            // This period's state noise, if the sensor has any (never without the stages).
+            let state_noise = if STAGES {
+                let dim = self.state_components;
+                self.state_noise.get(k * dim..(k + 1) * dim)
+            } else {
+                None
+            };
             let mut i = 0;
             while let Some(lane) = lanes.get_mut(i) {
                 let y = lane.y;
+                if !y.is_finite() {
+                    // Before the controller sees it and the metrics count it.
+                    let reason = Divergence::NonFiniteOutput { value: y };
+                    finish(lanes.swap_remove(i), diverged(t, reason));
+                    continue;
+                }
                 let e = y - r;
                 let measured = if STAGES {
                     self.sensor.measure(y, noise)
                 } else {
                     y
+                };
+                let state = match state_noise {
+                    Some(n) => lane.x.perturbed(n),
+                    None => lane.x,
                 };
                 let (lower, upper) = if STAGES {
                     self.actuator.limits(lane.u, ts)
@@ -162,7 +179,7 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
                     t,
                     reference: r,
                     output: measured,
-                    state: lane.x,
+                    state,
                     applied: lane.u,
                     lower_limit: lower,
                     upper_limit: upper,

@@ -867,8 +867,17 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
         } else {
             0.0
         };
-        // Outputs and the control law, block by block.
-        let mut bad_command = false;
+        // The state noise of this period (one component), if the sensor has any.
+        let state_noise = if STAGES {
+            cl.state_noise.get(k).copied()
+        } else {
+            None
+        };
+        // Outputs and the control law, block by block. A lane whose output is not finite is
+        // ended below, before this period counts, as the scalar kernel ends it before its
+        // controller runs: its law's lane state is discarded with it, so calling the law on it
+        // here changes no other lane.
+        let mut bad_lane = false;
         for b in 0..lp.blocks() {
             let block = &mut lp.blocks[b];
             let x = block.x;
@@ -898,27 +907,45 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
             } else {
                 (y, [f64::NEG_INFINITY; B], [f64::INFINITY; B])
             };
+            // x + n per lane, as `StateVector::perturbed` of the scalar kernel.
+            let state = match state_noise {
+                Some(n) => {
+                    let mut state = x;
+                    for i in 0..B {
+                        state[i] += n;
+                    }
+                    state
+                }
+                None => x,
+            };
             let obs = BlockObservation {
                 reference: r,
                 output: measured,
-                state: x,
+                state,
                 lower,
                 upper,
             };
             let command = law.control(b, &obs);
-            bad_command |= any_lane::<B>(|i| !command[i].is_finite());
+            // y = N(x) + Δ·√G(x) is finite for every x in the domain unless the product
+            // overflows (a huge Δ or output coefficient), so it is tested with the command.
+            bad_lane |= any_lane::<B>(|i| !command[i].is_finite() | !y[i].is_finite());
             block.command = command;
         }
-        if bad_command {
-            // Rare: a lane whose command is not finite ends before this period counts.
+        if bad_lane {
+            // Rare: a lane whose output or command is not finite ends before this period
+            // counts, the output tested first (as the scalar kernel does).
             let mut j = 0;
             while j < lp.live {
-                let command = lp.blocks[j / B].command[j % B];
-                if command.is_finite() {
-                    j += 1;
-                } else {
+                let block = &lp.blocks[j / B];
+                let (y, command) = (block.y[j % B], block.command[j % B]);
+                if !y.is_finite() {
+                    let outcome = diverged(t, Divergence::NonFiniteOutput { value: y });
+                    finish(&mut lp, &mut law, j, outcome, k);
+                } else if !command.is_finite() {
                     let outcome = diverged(t, Divergence::Control { u: command });
                     finish(&mut lp, &mut law, j, outcome, k);
+                } else {
+                    j += 1;
                 }
             }
             repad(&mut lp, &mut law);
