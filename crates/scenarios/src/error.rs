@@ -15,20 +15,21 @@ use crate::Divergence;
 pub enum ScenarioError {
     /// The control period Ts is not positive and finite.
     #[error(
-        "control period ts must be positive and finite (seconds), got {0}; the paper uses 0.001"
+        "control period ts must be positive and finite (seconds), got {0}; give the sampling \
+         period of your controller"
     )]
     InvalidPeriod(f64),
     /// The horizon is not positive and finite, shorter than half a control period, or longer
     /// than 2³² control periods.
     #[error(
         "simulation horizon must be positive, finite and at least one control period \
-         (seconds), got {0}, and horizon/ts at most 2^32 periods; the paper uses 50 with \
-         ts = 0.001"
+         (seconds), got {0}, and horizon/ts at most 2^32 periods"
     )]
     InvalidHorizon(f64),
     /// Zero RK4 sub-steps per control period.
     #[error(
-        "substeps (RK4 steps per control period) must be at least 1, got {0}; the paper uses 1"
+        "substeps (RK4 steps per control period) must be at least 1, got {0}; use more for a \
+         plant faster than the control period"
     )]
     InvalidSubsteps(u32),
     /// A plant parameter is not valid.

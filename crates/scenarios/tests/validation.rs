@@ -43,8 +43,7 @@ fn a_bad_horizon_is_named_with_a_fix() {
             e.to_string(),
             format!(
                 "simulation horizon must be positive, finite and at least one control period \
-                 (seconds), got {horizon}, and horizon/ts at most 2^32 periods; the paper uses \
-                 50 with ts = 0.001"
+                 (seconds), got {horizon}, and horizon/ts at most 2^32 periods"
             )
         );
     }
@@ -56,7 +55,8 @@ fn zero_substeps_are_refused() {
     assert_eq!(e, ScenarioError::InvalidSubsteps(0));
     assert_eq!(
         e.to_string(),
-        "substeps (RK4 steps per control period) must be at least 1, got 0; the paper uses 1"
+        "substeps (RK4 steps per control period) must be at least 1, got 0; use more for a \
+         plant faster than the control period"
     );
     // The grid of a scenario is checked when it is loaded, not when it runs.
     let text = Scenario::paper_toml().replacen("substeps = 1", "substeps = 0", 1);
