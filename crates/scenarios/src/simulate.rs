@@ -494,6 +494,8 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
             actuator: self.actuator,
             sensor: self.sensor,
             noise: self.noise.clone(),
+            state_noise: self.state_noise.clone(),
+            state_components: self.state_components,
             simd: self.simd,
             signals: self.signals.clone(),
         }

@@ -362,3 +362,38 @@ fn the_ise_floor_of_a_first_order_user_plant_bounds_its_tuned_pid() {
         tuned.fitness
     );
 }
+
+#[test]
+fn a_constrained_user_tuning_holds_its_bound() {
+    let closed_loop = ClosedLoop::new(
+        Lag,
+        Waveform::step(0.5, 0.0),
+        Waveform::default(),
+        grid(3.0),
+    )
+    .unwrap();
+    let free = Setup::new(closed_loop, Pid::design());
+    let unconstrained = tune_experiment(&free, &small(), &mut ()).unwrap();
+    let peak = free
+        .evaluate(&unconstrained.gains, None)
+        .unwrap()
+        .metrics
+        .peak_control;
+    // Half the peak the free tuning needs: the constrained tuning must find gains within it.
+    let bound = 0.5 * peak;
+    let constraints = scenarios::Constraints {
+        peak_u: Some(bound),
+        ..scenarios::Constraints::NONE
+    };
+    let setup = free.with_constraints(constraints);
+    let tuned = tune_experiment(&setup, &small(), &mut ()).unwrap();
+    assert!(tuned.feasible, "{tuned:?}");
+    assert_eq!(tuned.constraint_values.len(), 1);
+    let run = setup.evaluate(&tuned.gains, None).unwrap();
+    assert!(
+        run.metrics.peak_control <= bound,
+        "{} > {bound}",
+        run.metrics.peak_control
+    );
+    assert!(tuned.fitness >= unconstrained.fitness);
+}
