@@ -149,6 +149,8 @@ struct Report<'a> {
     full_periods: u64,
     abandoned: usize,
     failed: usize,
+    /// The failed evaluations per reason (numbers in the reason left out).
+    failures: &'a std::collections::BTreeMap<String, usize>,
     criterion: Criterion,
     early_abandon: bool,
     threads: usize,
@@ -340,6 +342,7 @@ pub(crate) fn run(args: &Args) -> Result<(), CliError> {
         full_periods: result.full_periods,
         abandoned: result.abandoned,
         failed: result.failed,
+        failures: &result.failures,
         criterion: result.criterion,
         early_abandon: settings.early_abandon,
         threads: pool.current_num_threads(),
