@@ -203,8 +203,8 @@ mod tests {
             .to_string(),
             "adaptive boundary layer: `boundary_bandwidth` = 0 is invalid; it needs \
              0 < boundary_layer_min <= boundary_layer <= boundary_layer_max < inf and a \
-             positive finite boundary_bandwidth lambda [1/s] (e.g. 0.01 <= 0.05 <= 1 and \
-             lambda = 1813.6, which holds the paper's xi/Delta)"
+             positive finite boundary_bandwidth lambda [1/s] (a constant drive k settles the \
+             width at k/lambda, so lambda = k/boundary_layer holds it at boundary_layer)"
         );
     }
 

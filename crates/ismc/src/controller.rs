@@ -117,6 +117,8 @@ pub struct ControlOutput {
 pub struct Ismc<const N: usize> {
     surface: SlidingSurface<N>,
     reaching: ReachingLaw,
+    /// I = ∫e₁, always finite: every write (`new`, `reset`, `set_integral`,
+    /// `start_on_surface`, the steps' update) checks it. The law checks it again.
     integral: f64,
 }
 
@@ -244,10 +246,22 @@ impl<const N: usize> Ismc<N> {
     /// with the numerator summed in that order. On the nominal plant it gives
     /// ṡ = −k·s − ξ·sw(s) − μ·s^{p/q} (Eq. 8). For n = 1 it is Eq. (23) (plus −c·ẏ_d).
     ///
+    /// The returned u is always finite: what the law cannot compute is an error, checked in
+    /// this order, with a comparison or two on the way when nothing is wrong.
+    ///
     /// # Errors
-    /// [`IsmcError::SingularInputGain`] if L_g L_f^{n−1} h(x) (or c_n times it) is zero or not
-    /// finite; [`IsmcError::NonFiniteInput`] if an output derivative, L_f^n h or a reference
-    /// value is NaN or ±∞.
+    /// - [`IsmcError::NonFiniteInput`] if an output derivative or a reference value is NaN or
+    ///   ±∞;
+    /// - [`IsmcError::NonFiniteIntegral`] if `integral` is NaN or ±∞;
+    /// - [`IsmcError::SingularInputGain`] if L_g L_f^{n−1} h(x) is zero or not finite (or c_n
+    ///   times it overflows);
+    /// - [`IsmcError::InputGainTooSmall`] if the divisor c_n·L_g L_f^{n−1} h(x) is non-zero
+    ///   but below the threshold: |c_n·L_g L_f^{n−1} h| must be at least
+    ///   [`f64::MIN_POSITIVE`] (a normal `f64`), and large enough that u is finite (see the
+    ///   variant for why);
+    /// - [`IsmcError::NonFiniteInput`] if L_f^n h(x) is NaN or ±∞;
+    /// - [`IsmcError::NumeratorOverflow`] if the numerator overflows although every input is
+    ///   finite.
     #[inline]
     pub fn control<P: AffinePlant<N>>(
         &self,
@@ -260,11 +274,12 @@ impl<const N: usize> Ismc<N> {
     }
 
     /// One control period of length `dt`: u from the current integral I_k (Eq. 7), then
-    /// I_{k+1} = I_k + e₁·dt. On error the integral is left unchanged.
+    /// I_{k+1} = I_k + e₁·dt. On error the integral is left unchanged, so it stays finite.
     ///
     /// # Errors
     /// [`IsmcError::InvalidTimeStep`] if `dt` is not positive and finite; otherwise as
-    /// [`Ismc::control`].
+    /// [`Ismc::control`] with the controller's integral; then
+    /// [`IsmcError::NonFiniteIntegral`] if I_k + e₁·dt overflows (u is not returned).
     #[inline]
     pub fn step<P: AffinePlant<N>>(
         &mut self,
@@ -275,7 +290,7 @@ impl<const N: usize> Ismc<N> {
     ) -> Result<ControlOutput, IsmcError> {
         check_time_step(dt)?;
         let law = self.law(plant, x, reference, self.integral)?;
-        self.integral += law.e1 * dt;
+        self.integral = advanced(self.integral, law.e1, dt)?;
         Ok(law.output)
     }
 
@@ -289,7 +304,7 @@ impl<const N: usize> Ismc<N> {
     /// [`InputLimits::UNBOUNDED`] this is [`Ismc::step`]. On error the integral is unchanged.
     ///
     /// # Errors
-    /// As [`Ismc::step`].
+    /// As [`Ismc::step`] (the overflow of the update only when it is applied).
     #[inline]
     pub fn step_with_anti_windup<P: AffinePlant<N>>(
         &mut self,
@@ -302,7 +317,7 @@ impl<const N: usize> Ismc<N> {
         check_time_step(dt)?;
         let law = self.law(plant, x, reference, self.integral)?;
         if limits.allows_integration(law.output.u, law.e1, law.denominator) {
-            self.integral += law.e1 * dt;
+            self.integral = advanced(self.integral, law.e1, dt)?;
         }
         Ok(law.output)
     }
@@ -325,10 +340,13 @@ impl<const N: usize> Ismc<N> {
         integral: f64,
     ) -> Result<Law, IsmcError> {
         let e = checked_errors(plant, x, reference)?;
+        if !integral.is_finite() {
+            return Err(IsmcError::NonFiniteIntegral { value: integral });
+        }
         let input_gain = plant.lie_g_lie_f_n_minus_1_h(x);
         let denominator = self.surface.surface_gain() * input_gain;
-        if !(denominator.is_finite() && denominator != 0.0) {
-            return Err(IsmcError::SingularInputGain(input_gain));
+        if !is_normal_and_finite(denominator) {
+            return Err(refuse_divisor(input_gain, denominator));
         }
         let drift = plant.lie_f_n_h(x);
         if !drift.is_finite() {
@@ -344,14 +362,57 @@ impl<const N: usize> Ismc<N> {
             .surface
             .equivalent_part(drift, &e, reference.top_derivative);
         let numerator = self.numerator_from(head, e1, s);
+        let u = -numerator / denominator;
+        if !u.is_finite() {
+            return Err(refuse_quotient(numerator, denominator, s));
+        }
         Ok(Law {
-            output: ControlOutput {
-                u: -numerator / denominator,
-                s,
-            },
+            output: ControlOutput { u, s },
             e1,
             denominator,
         })
+    }
+}
+
+/// Whether the divisor of the control law is accepted: a normal, finite `f64`
+/// (f64::MIN_POSITIVE ≤ |d| ≤ f64::MAX; see [`IsmcError::InputGainTooSmall`]). False for NaN.
+#[inline]
+pub(crate) fn is_normal_and_finite(divisor: f64) -> bool {
+    (f64::MIN_POSITIVE..=f64::MAX).contains(&divisor.abs())
+}
+
+/// The error for a divisor c_n·L_g L_f^{n−1} h that [`is_normal_and_finite`] refuses:
+/// [`IsmcError::SingularInputGain`] if the input gain is zero or not finite (or c_n times it
+/// overflows), [`IsmcError::InputGainTooSmall`] if the divisor is non-zero but subnormal (or
+/// c_n times a normal gain underflows).
+#[cold]
+pub(crate) fn refuse_divisor(input_gain: f64, divisor: f64) -> IsmcError {
+    if input_gain != 0.0 && input_gain.is_finite() && divisor.is_finite() {
+        IsmcError::InputGainTooSmall {
+            gain: divisor,
+            threshold: f64::MIN_POSITIVE,
+        }
+    } else {
+        IsmcError::SingularInputGain(input_gain)
+    }
+}
+
+/// The error for a u = −numerator/divisor that is not finite although every input of the law
+/// is finite and the divisor is accepted: the numerator overflowed
+/// ([`IsmcError::NumeratorOverflow`]), or the divisor is too small for it
+/// ([`IsmcError::InputGainTooSmall`] with the threshold |numerator|/f64::MAX).
+#[cold]
+pub(crate) fn refuse_quotient(numerator: f64, divisor: f64, s: f64) -> IsmcError {
+    if numerator.is_finite() {
+        IsmcError::InputGainTooSmall {
+            gain: divisor,
+            threshold: f64::MIN_POSITIVE.max(numerator.abs() / f64::MAX),
+        }
+    } else {
+        IsmcError::NumeratorOverflow {
+            numerator,
+            sliding_variable: s,
+        }
     }
 }
 
@@ -360,6 +421,18 @@ struct Law {
     output: ControlOutput,
     e1: f64,
     denominator: f64,
+}
+
+/// I + e₁·dt, the rectangle rule of SPEC §4, or [`IsmcError::NonFiniteIntegral`] if it
+/// overflows (finite I, e₁ and dt can give ±∞), so the controller's integral stays finite.
+#[inline]
+fn advanced(integral: f64, e1: f64, dt: f64) -> Result<f64, IsmcError> {
+    let next = integral + e1 * dt;
+    if next.is_finite() {
+        Ok(next)
+    } else {
+        Err(IsmcError::NonFiniteIntegral { value: next })
+    }
 }
 
 fn check_time_step(dt: f64) -> Result<(), IsmcError> {
@@ -640,7 +713,7 @@ mod tests {
         assert_eq!(
             IsmcError::InvalidTimeStep(-0.001).to_string(),
             "time step must be positive and finite, got -0.001; pass the control period in \
-             seconds (SPEC §4 uses 0.001)"
+             seconds (the time between two calls of the controller)"
         );
     }
 
@@ -931,6 +1004,169 @@ mod tests {
         assert_eq!(
             again.step_with_anti_windup(&plant, &0.0, &r, 0.0, limits),
             Err(IsmcError::InvalidTimeStep(0.0))
+        );
+    }
+
+    /// A plant ẋ = g·u, y = x, of a chosen input gain g.
+    struct Gain(f64);
+
+    impl AffinePlant<1> for Gain {
+        type State = f64;
+        fn output_derivatives(&self, x: &f64) -> [f64; 1] {
+            [*x]
+        }
+        fn lie_f_n_h(&self, _: &f64) -> f64 {
+            0.0
+        }
+        fn lie_g_lie_f_n_minus_1_h(&self, _: &f64) -> f64 {
+            self.0
+        }
+    }
+
+    #[test]
+    fn a_non_finite_integral_is_refused() {
+        let plant = FirstOrder { kappa: 1.0, a: 1.0 };
+        let mut ismc = Ismc::new(
+            SlidingSurface::<1>::new(&[], 0.5).unwrap(),
+            law(1.0, 0.0, 0.0),
+        );
+        let r = Reference::constant(0.2);
+        // The integral given to `control`, with δ > 0 and with δ = 0 (where it is not in u).
+        let no_delta = Ismc::new(
+            SlidingSurface::<1>::new(&[], 0.0).unwrap(),
+            law(1.0, 0.0, 0.0),
+        );
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for law in [&ismc, &no_delta] {
+                match law.control(&plant, &0.0, &r, bad) {
+                    Err(IsmcError::NonFiniteIntegral { value }) => {
+                        assert_eq!(value.to_bits(), bad.to_bits());
+                    }
+                    other => panic!("expected NonFiniteIntegral, got {other:?}"),
+                }
+            }
+        }
+        // The controller's own integral: an update I + e₁·dt that overflows is refused, in
+        // both steps, and the integral is kept (so the next step still works).
+        let limits = InputLimits::UNBOUNDED;
+        let huge = 1e300;
+        assert_eq!(
+            ismc.step(&plant, &huge, &r, 1e10),
+            Err(IsmcError::NonFiniteIntegral {
+                value: f64::INFINITY
+            })
+        );
+        assert_eq!(
+            ismc.step_with_anti_windup(&plant, &huge, &r, 1e10, limits),
+            Err(IsmcError::NonFiniteIntegral {
+                value: f64::INFINITY
+            })
+        );
+        assert_eq!(ismc.integral(), 0.0);
+        let out = ismc.step(&plant, &0.0, &r, 1e-3).unwrap();
+        assert!(out.u.is_finite());
+        assert_eq!(
+            IsmcError::NonFiniteIntegral { value: f64::NAN }.to_string(),
+            "the error integral I = NaN is not finite, so the sliding variable s = ... + δ·I \
+             (Eq. 2) cannot be evaluated: pass a finite integral; if a step's update I + e1·dt \
+             overflowed (e1 or dt too large), the controller kept its previous integral: end \
+             the run, or reset it, or set a finite integral"
+        );
+    }
+
+    #[test]
+    fn an_input_gain_below_the_threshold_is_refused() {
+        let mut ismc = Ismc::new(
+            SlidingSurface::<1>::new(&[], 0.5).unwrap(),
+            law(1.0, 0.0, 0.0),
+        );
+        let r = Reference::constant(0.2);
+        let below = f64::from_bits(f64::MIN_POSITIVE.to_bits() - 1);
+        // Subnormal gains: u would be ±∞ (1e-310) or lose precision (just below the threshold).
+        for g in [1e-310, -1e-310, below, f64::from_bits(1)] {
+            assert_eq!(
+                ismc.step(&Gain(g), &0.0, &r, 1e-3),
+                Err(IsmcError::InputGainTooSmall {
+                    gain: g,
+                    threshold: f64::MIN_POSITIVE
+                })
+            );
+            assert_eq!(ismc.integral(), 0.0);
+        }
+        // The threshold itself is accepted, with either sign, and u is finite: the numerator
+        // is δ·e₁ + k·s = 0.5·(−0.2) − 0.2 = −0.3.
+        for g in [f64::MIN_POSITIVE, -f64::MIN_POSITIVE] {
+            let out = ismc.control(&Gain(g), &0.0, &r, 0.0).unwrap();
+            assert_eq!(out.u, -(0.5 * -0.2 + -0.2) / g);
+            assert!(out.u.is_finite());
+        }
+        // A normal gain too small for the numerator at hand: u = −30.5/3e-308 overflows, and
+        // the threshold is |numerator|/f64::MAX (e₁ = 20, I = 1, s = 20.5).
+        let far = Reference::constant(-20.0);
+        let numerator = 0.5 * 20.0 + (20.0 + 0.5 * 1.0);
+        match ismc.control(&Gain(3e-308), &0.0, &far, 1.0) {
+            Err(IsmcError::InputGainTooSmall { gain, threshold }) => {
+                assert_eq!(gain, 3e-308);
+                assert_eq!(threshold, numerator / f64::MAX);
+                assert!(threshold > gain);
+            }
+            other => panic!("expected InputGainTooSmall, got {other:?}"),
+        }
+        // c_n times the gain is what is checked: c_n = 0.5 halves 3e-308 below the threshold.
+        let scaled = Ismc::new(
+            SlidingSurface::<1>::with_surface_gain(&[], 0.5, 0.5).unwrap(),
+            law(1.0, 0.0, 0.0),
+        );
+        assert_eq!(
+            scaled.control(&Gain(3e-308), &0.0, &r, 0.0),
+            Err(IsmcError::InputGainTooSmall {
+                gain: 0.5 * 3e-308,
+                threshold: f64::MIN_POSITIVE
+            })
+        );
+        // Zero and non-finite gains stay `SingularInputGain`.
+        assert_eq!(
+            ismc.control(&Gain(0.0), &0.0, &r, 0.0),
+            Err(IsmcError::SingularInputGain(0.0))
+        );
+        assert_eq!(
+            IsmcError::InputGainTooSmall {
+                gain: 1e-310,
+                threshold: f64::MIN_POSITIVE
+            }
+            .to_string(),
+            "input gain c_n·L_g L_f^(n-1) h = 1e-310 is too small to solve the control law \
+             for u: its magnitude must be at least 2.2250738585072014e-308 (a normal float, \
+             >= f64::MIN_POSITIVE, and large enough that u = -numerator/gain is finite); the \
+             plant is close to losing its relative degree at this state: end the run, or scale \
+             the plant's input so that its gain is larger"
+        );
+    }
+
+    #[test]
+    fn a_numerator_that_overflows_from_finite_inputs_is_refused() {
+        let plant = FirstOrder { kappa: 1.0, a: 1.0 };
+        let ismc = Ismc::new(
+            SlidingSurface::<1>::new(&[], 0.5).unwrap(),
+            law(1e300, 0.0, 0.0),
+        );
+        // k·s = 1e300·1e10 overflows.
+        assert_eq!(
+            ismc.control(&plant, &1e10, &Reference::constant(0.0), 0.0),
+            Err(IsmcError::NumeratorOverflow {
+                numerator: f64::INFINITY,
+                sliding_variable: 1e10
+            })
+        );
+        assert_eq!(
+            IsmcError::NumeratorOverflow {
+                numerator: f64::INFINITY,
+                sliding_variable: 1e10
+            }
+            .to_string(),
+            "the numerator of the control law overflows to inf (sliding variable \
+             s = 10000000000) although every input is finite: the gains times the errors \
+             exceed the float range; use smaller gains, or measure the output in larger units"
         );
     }
 

@@ -5,12 +5,15 @@
 #[non_exhaustive]
 pub enum IsmcError {
     /// The boundary layer Δ of Eq. (10) is not positive and finite.
-    #[error("boundary layer thickness must be positive and finite, got {0}; the paper uses 0.05")]
+    #[error(
+        "boundary layer thickness must be positive and finite, got {0}; give a finite width \
+         Δ > 0 (sat(s/Δ) and tanh(s/Δ) divide s by it)"
+    )]
     InvalidBoundaryLayer(f64),
     /// The exponent p/q of the terminal term is not a ratio of odd integers with 0 < p < q.
     #[error(
         "terminal exponent p/q = {p}/{q} is invalid: p and q must be odd positive integers \
-         with p < q (the paper uses 5/7)"
+         with p < q, so that s^(p/q) is real and odd and the reaching time is finite"
     )]
     InvalidExponent {
         /// Numerator p.
@@ -22,8 +25,8 @@ pub enum IsmcError {
     #[error(
         "adaptive boundary layer: `{name}` = {value} is invalid; it needs \
          0 < boundary_layer_min <= boundary_layer <= boundary_layer_max < inf and a \
-         positive finite boundary_bandwidth lambda [1/s] (e.g. 0.01 <= 0.05 <= 1 and \
-         lambda = 1813.6, which holds the paper's xi/Delta)"
+         positive finite boundary_bandwidth lambda [1/s] (a constant drive k settles the \
+         width at k/lambda, so lambda = k/boundary_layer holds it at boundary_layer)"
     )]
     InvalidAdaptiveBoundaryLayer {
         /// Which parameter: `boundary_layer` (Δ(0)), `boundary_layer_min`,
@@ -33,10 +36,7 @@ pub enum IsmcError {
         value: f64,
     },
     /// A gain is negative or not finite.
-    #[error(
-        "gain `{name}` must be finite and >= 0, got {value}; give a non-negative number \
-         (the paper tunes k = 42.02, ξ = 90.68, μ = 0.89, δ = 0.0013)"
-    )]
+    #[error("gain `{name}` must be finite and >= 0, got {value}; give a non-negative number")]
     InvalidGain {
         /// Which gain (in words, e.g. `switching_gain` for ξ).
         name: &'static str,
@@ -45,7 +45,8 @@ pub enum IsmcError {
     },
     /// The surface gain c of Eq. (22) is not positive and finite (the control law divides by it).
     #[error(
-        "surface gain `surface_gain` (c, Eq. 22) must be positive and finite, got {0}; the paper uses 0.34"
+        "surface gain `surface_gain` (c, Eq. 22) must be positive and finite, got {0}; the \
+         control law divides by c, so give a number > 0"
     )]
     InvalidSurfaceGain(f64),
     /// A gain vector does not have the expected number of entries.
@@ -66,6 +67,48 @@ pub enum IsmcError {
          for u at this state (the plant is not of the declared relative degree here)"
     )]
     SingularInputGain(f64),
+    /// The input gain c_n·L_g L_f^{n−1} h(x) of Eq. (7) (c·L_g h of Eq. (23) for
+    /// [`FirstOrderIsmc`](crate::FirstOrderIsmc); L_g L_f^{n−1} h itself when c_n = 1, the
+    /// default of [`SlidingSurface::new`](crate::SlidingSurface::new)) is non-zero and finite
+    /// but too small to solve the law for u.
+    ///
+    /// The threshold: |gain| must be at least [`f64::MIN_POSITIVE`] = 2.2250738585072014e-308,
+    /// the smallest normal `f64`, and large enough that u = −numerator/gain is finite
+    /// (|gain| ≥ |numerator|/[`f64::MAX`], up to rounding). Below `f64::MIN_POSITIVE` a float is
+    /// subnormal: it carries fewer than 53 significant bits (1e-310 keeps 45), so the gain is
+    /// no longer known to the precision of the rest of the law, and below 1/`f64::MAX` ≈
+    /// 5.6e-309 even 1/gain overflows. From `f64::MIN_POSITIVE` on the division is correctly
+    /// rounded, and whether u is finite depends on the numerator alone, which the second
+    /// condition checks. The threshold is the limit of the number format, not a guess at the
+    /// plant's scale, so no plant is refused for the units it is written in.
+    #[error(
+        "input gain c_n·L_g L_f^(n-1) h = {gain:e} is too small to solve the control law for \
+         u: its magnitude must be at least {threshold:e} (a normal float, >= f64::MIN_POSITIVE, \
+         and large enough that u = -numerator/gain is finite); the plant is close to losing \
+         its relative degree at this state: end the run, or scale the plant's input so that \
+         its gain is larger"
+    )]
+    InputGainTooSmall {
+        /// The divisor c_n·L_g L_f^{n−1} h (c·L_g h for `FirstOrderIsmc`).
+        gain: f64,
+        /// The smallest |gain| this evaluation accepts: [`f64::MIN_POSITIVE`], or
+        /// |numerator|/[`f64::MAX`] if that is larger.
+        threshold: f64,
+    },
+    /// Every input of the control law is finite and its input gain is accepted, but the
+    /// numerator c_n L_f^n h + Σ c_j ė_j − c_n y_d^{(n)} + δ·e₁ + k·s + ξ·sw(s) + μ·s^{p/q} of
+    /// Eq. (7) / (23) overflows `f64`: the gains times the errors exceed the float range.
+    #[error(
+        "the numerator of the control law overflows to {numerator} (sliding variable \
+         s = {sliding_variable}) although every input is finite: the gains times the errors \
+         exceed the float range; use smaller gains, or measure the output in larger units"
+    )]
+    NumeratorOverflow {
+        /// The numerator as computed (±∞ or NaN).
+        numerator: f64,
+        /// The sliding variable s it was computed from.
+        sliding_variable: f64,
+    },
     /// The number of sliding-surface coefficients c₁ … c_{n−1} does not match the relative degree.
     #[error(
         "a plant of relative degree {relative_degree} needs {expected} surface coefficients \
@@ -189,7 +232,10 @@ pub enum IsmcError {
     )]
     NonFiniteInput {
         /// What it is: `"output derivative y^(i)"` (from `output_derivatives`),
-        /// `"drift L_f^n h"` (from `lie_f_n_h`) or `"reference derivative y_d^(i)"`.
+        /// `"drift L_f^n h"` (from `lie_f_n_h`, or the `lie_f_h` of
+        /// [`FirstOrderIsmc::control`](crate::FirstOrderIsmc::control)) or
+        /// `"reference derivative y_d^(i)"`; for `FirstOrderIsmc::control`, which takes them as
+        /// numbers, also `"error e_1"` and `"sliding variable s"` (order 0).
         quantity: &'static str,
         /// The derivative order i (n for L_f^n h and y_d^(n)).
         order: usize,
@@ -202,6 +248,22 @@ pub enum IsmcError {
          ±∞ when δ is too small for the error at hand)"
     )]
     InvalidIntegral(f64),
+    /// The error integral I = ∫e₁ that the control law reads is NaN or ±∞: the `integral`
+    /// argument of [`Ismc::control`](crate::Ismc::control), or, in
+    /// [`Ismc::step`](crate::Ismc::step) and
+    /// [`Ismc::step_with_anti_windup`](crate::Ismc::step_with_anti_windup), the update
+    /// I + e₁·dt, which overflowed (the controller's integral is then left as it was, so it is
+    /// always finite).
+    #[error(
+        "the error integral I = {value} is not finite, so the sliding variable s = ... + δ·I \
+         (Eq. 2) cannot be evaluated: pass a finite integral; if a step's update I + e1·dt \
+         overflowed (e1 or dt too large), the controller kept its previous integral: end the \
+         run, or reset it, or set a finite integral"
+    )]
+    NonFiniteIntegral {
+        /// The offending integral.
+        value: f64,
+    },
     /// The integral cannot place s at 0 because it does not enter s (δ = 0).
     #[error(
         "the integral gain δ is 0, so no error integral puts s on the surface s = 0: use δ > 0, \
@@ -222,7 +284,7 @@ pub enum IsmcError {
     /// The sample period is not positive and finite.
     #[error(
         "time step must be positive and finite, got {0}; pass the control period in seconds \
-         (SPEC §4 uses 0.001)"
+         (the time between two calls of the controller)"
     )]
     InvalidTimeStep(f64),
     /// An input of the reaching-time bound of Eq. (9), t₀ or s₀, is not finite.
@@ -236,4 +298,38 @@ pub enum IsmcError {
         /// The offending value.
         value: f64,
     },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::IsmcError;
+
+    /// The messages of the configuration errors state each rule in terms of the user's own
+    /// values, without the settings of the paper this crate implements.
+    #[test]
+    fn messages_quote_no_paper_settings() {
+        let errors = [
+            IsmcError::InvalidBoundaryLayer(0.0),
+            IsmcError::InvalidExponent { p: 4, q: 7 },
+            IsmcError::InvalidAdaptiveBoundaryLayer {
+                name: "boundary_bandwidth",
+                value: 0.0,
+            },
+            IsmcError::InvalidGain {
+                name: "reaching_gain",
+                value: -1.0,
+            },
+            IsmcError::InvalidSurfaceGain(0.0),
+            IsmcError::InvalidTimeStep(0.0),
+        ];
+        for error in errors {
+            let message = error.to_string();
+            for setting in [
+                "paper", "SPEC", "42.02", "90.68", "0.89", "0.0013", "0.34", "0.05", "5/7",
+                "1813.6", "0.001",
+            ] {
+                assert!(!message.contains(setting), "{message:?} quotes {setting:?}");
+            }
+        }
+    }
 }

@@ -1,6 +1,7 @@
 //! The five tuned gains of Eqs. (22)–(23), the reaching-law gains, and the first-order
 //! (relative degree 1) law.
 
+use crate::controller::{is_normal_and_finite, refuse_divisor, refuse_quotient};
 use crate::{Ismc, IsmcError, OddPower, ReachingLaw, SlidingSurface, Switching};
 
 /// The five tuned gains of Eqs. (22)–(23).
@@ -282,16 +283,31 @@ impl FirstOrderIsmc {
     ///
     /// which is [`Ismc::control`] for n = 1 with c_n = c and y_d' = 0: there is no ẏ_d term, the
     /// reference being piecewise constant (SPEC §3). It is −[`numerator`](Self::numerator) /
-    /// [`denominator`](Self::denominator). Non-finite `lie_f_h`, `e1` or `s` propagate into u;
-    /// the caller checks the state.
+    /// [`denominator`](Self::denominator).
+    ///
+    /// The returned u is always finite: one comparison on u finds anything the law cannot
+    /// compute, and only then are the inputs examined for the error.
     ///
     /// # Errors
-    /// [`IsmcError::SingularInputGain`] if L_g h is zero or not finite;
-    /// [`IsmcError::InvalidSurfaceGain`] if c (set through a struct literal) is zero or not finite.
+    /// - as [`FirstOrderIsmc::denominator`] (c·L_g h zero, not finite or below the threshold
+    ///   |c·L_g h| ≥ [`f64::MIN_POSITIVE`], or c invalid);
+    /// - [`IsmcError::NonFiniteInput`] if `lie_f_h` (`"drift L_f^n h"`, order 1), `e1`
+    ///   (`"error e_1"`) or `s` (`"sliding variable s"`, e.g. from a non-finite integral) is
+    ///   NaN or ±∞;
+    /// - [`IsmcError::NumeratorOverflow`] if the numerator overflows although its inputs are
+    ///   finite;
+    /// - [`IsmcError::InputGainTooSmall`] if the numerator is finite but u = −numerator/(c·L_g h)
+    ///   overflows (the threshold is then |numerator|/[`f64::MAX`]).
     #[inline]
     pub fn control(&self, lie_f_h: f64, lie_g_h: f64, e1: f64, s: f64) -> Result<f64, IsmcError> {
         let denominator = self.denominator(lie_g_h)?;
-        Ok(-self.numerator(lie_f_h, e1, s) / denominator)
+        let numerator = self.numerator(lie_f_h, e1, s);
+        let u = -numerator / denominator;
+        if u.is_finite() {
+            Ok(u)
+        } else {
+            Err(refuse_first_order(lie_f_h, e1, s, numerator, denominator))
+        }
     }
 
     /// The denominator of Eq. (23), c·L_g h, validated: u = −numerator/denominator. A caller
@@ -299,15 +315,19 @@ impl FirstOrderIsmc {
     /// [`numerator`](Self::numerator) by the cached −1/denominator.
     ///
     /// # Errors
-    /// As [`FirstOrderIsmc::control`].
+    /// [`IsmcError::InvalidSurfaceGain`] if c (set through a struct literal) is zero or not
+    /// finite; [`IsmcError::SingularInputGain`] if L_g h is zero or not finite (or c times it
+    /// overflows); [`IsmcError::InputGainTooSmall`] if c·L_g h is non-zero but subnormal: the
+    /// threshold is |c·L_g h| ≥ [`f64::MIN_POSITIVE`], the smallest normal `f64` (the variant
+    /// says why).
     #[inline]
     pub fn denominator(&self, lie_g_h: f64) -> Result<f64, IsmcError> {
         let c = self.gains.surface_gain;
         let denominator = c * lie_g_h;
-        if denominator.is_finite() && denominator != 0.0 {
+        if is_normal_and_finite(denominator) {
             Ok(denominator)
         } else if c.is_finite() && c != 0.0 {
-            Err(IsmcError::SingularInputGain(lie_g_h))
+            Err(refuse_divisor(lie_g_h, denominator))
         } else {
             Err(IsmcError::InvalidSurfaceGain(c))
         }
@@ -321,6 +341,25 @@ impl FirstOrderIsmc {
     pub fn numerator(&self, lie_f_h: f64, e1: f64, s: f64) -> f64 {
         let head = self.law.surface().surface_gain() * lie_f_h;
         self.law.numerator_from(head, e1, s)
+    }
+}
+
+/// The error of [`FirstOrderIsmc::control`] when u is not finite: the first non-finite input,
+/// else the overflow of the numerator or of the quotient.
+#[cold]
+fn refuse_first_order(lie_f_h: f64, e1: f64, s: f64, numerator: f64, divisor: f64) -> IsmcError {
+    let inputs = [
+        ("drift L_f^n h", 1, lie_f_h),
+        ("error e_1", 0, e1),
+        ("sliding variable s", 0, s),
+    ];
+    match inputs.into_iter().find(|(_, _, value)| !value.is_finite()) {
+        Some((quantity, order, value)) => IsmcError::NonFiniteInput {
+            quantity,
+            order,
+            value,
+        },
+        None => refuse_quotient(numerator, divisor, s),
     }
 }
 
@@ -349,8 +388,7 @@ mod tests {
         );
         assert_eq!(
             e.to_string(),
-            "gain `reaching_gain` must be finite and >= 0, got -1; give a non-negative number \
-             (the paper tunes k = 42.02, ξ = 90.68, μ = 0.89, δ = 0.0013)"
+            "gain `reaching_gain` must be finite and >= 0, got -1; give a non-negative number"
         );
         for (i, name) in [
             (1, "switching_gain"),
@@ -378,7 +416,7 @@ mod tests {
         assert_eq!(
             IsmcError::InvalidSurfaceGain(0.0).to_string(),
             "surface gain `surface_gain` (c, Eq. 22) must be positive and finite, got 0; \
-             the paper uses 0.34"
+             the control law divides by c, so give a number > 0"
         );
     }
 
@@ -460,6 +498,72 @@ mod tests {
         assert_eq!(
             bad.control(0.0, 4.43, 0.1, 0.1),
             Err(IsmcError::InvalidSurfaceGain(0.0))
+        );
+    }
+
+    /// c·L_g h of Eq. (23) must be a normal float: 0.34·1e-310 is refused by `denominator`
+    /// (the fast path's divisor) and by `control`; c·L_g h = f64::MIN_POSITIVE is accepted.
+    #[test]
+    fn an_input_gain_below_the_threshold_is_refused() {
+        let law = paper_law();
+        for lg in [1e-310, -1e-310, f64::MIN_POSITIVE] {
+            let expected = Err(IsmcError::InputGainTooSmall {
+                gain: 0.34 * lg,
+                threshold: f64::MIN_POSITIVE,
+            });
+            assert_eq!(law.denominator(lg), expected);
+            assert_eq!(law.control(0.0, lg, -0.2, law.surface(-0.2, 0.0)), expected);
+        }
+        let unit = FirstOrderIsmc::new(
+            IsmcGains::new(1.0, 0.0, 0.0, 1.0, 0.5).unwrap(),
+            Switching::Sign,
+            OddPower::PAPER,
+        );
+        assert_eq!(unit.denominator(f64::MIN_POSITIVE), Ok(f64::MIN_POSITIVE));
+        // u = −(0.5·(−0.2) + 1·(−0.2))/f64::MIN_POSITIVE is finite.
+        let u = unit.control(0.0, f64::MIN_POSITIVE, -0.2, -0.2).unwrap();
+        assert_eq!(u, -(0.5 * -0.2 + -0.2) / f64::MIN_POSITIVE);
+        // A normal c·L_g h too small for the numerator: u = −(0.5·20 + 20)/1e-307 overflows.
+        match unit.control(0.0, 1e-307, 20.0, 20.0) {
+            Err(IsmcError::InputGainTooSmall { gain, threshold }) => {
+                assert_eq!(gain, 1e-307);
+                assert_eq!(threshold, 30.0 / f64::MAX);
+            }
+            other => panic!("expected InputGainTooSmall, got {other:?}"),
+        }
+    }
+
+    /// Non-finite L_f h, e₁ or s, and a numerator that overflows from finite values, are
+    /// typed errors of `control`, not a NaN or infinite u.
+    #[test]
+    fn control_refuses_non_finite_inputs_and_an_overflowing_numerator() {
+        let law = paper_law();
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for (args, quantity, order) in [
+                ([bad, -0.2, -0.068], "drift L_f^n h", 1),
+                ([0.0, bad, -0.068], "error e_1", 0),
+                ([0.0, -0.2, bad], "sliding variable s", 0),
+            ] {
+                match law.control(args[0], 4.43, args[1], args[2]) {
+                    Err(IsmcError::NonFiniteInput {
+                        quantity: q,
+                        order: o,
+                        value,
+                    }) => {
+                        assert_eq!((q, o), (quantity, order));
+                        assert_eq!(value.to_bits(), bad.to_bits());
+                    }
+                    other => panic!("{quantity} = {bad}: {other:?}"),
+                }
+            }
+        }
+        // k·s = 42.02·1e307 overflows.
+        assert_eq!(
+            law.control(0.0, 4.43, 0.0, 1e307),
+            Err(IsmcError::NumeratorOverflow {
+                numerator: f64::INFINITY,
+                sliding_variable: 1e307
+            })
         );
     }
 }

@@ -29,9 +29,11 @@
 //!   (rectangle rule, as SPEC §4) and returns a [`ControlOutput`] (u and s);
 //!   [`Ismc::step_with_anti_windup`] freezes the integral while u is outside [`InputLimits`] and
 //!   integrating would push it further out. [`Ismc::set_integral`] and
-//!   [`Ismc::start_on_surface`] set the integral. A non-finite state or reference is an error,
-//!   and leaves the integral as it was. [`Reference`] carries y_d and the derivatives Eq. (7)
-//!   needs.
+//!   [`Ismc::start_on_surface`] set the integral. The law returns a finite u or a typed error:
+//!   a non-finite state, reference or integral, an input gain that is zero, not finite or too
+//!   small to divide by ([`IsmcError::InputGainTooSmall`]: c_n·L_g L_f^{n−1} h must be a
+//!   normal `f64`), or a numerator that overflows; an error leaves the integral as it was.
+//!   [`Reference`] carries y_d and the derivatives Eq. (7) needs.
 //! - [`IsmcGains`] (k, ξ, μ, c, δ, [`IsmcGains::PAPER`]) and [`FirstOrderIsmc`] are Eqs. (22)–(23)
 //!   for the IPMC of sibling crate `ipmc-plant` (L_f h = −x/κ, L_g h = a/κ): `FirstOrderIsmc`
 //!   wraps [`Ismc<1>`](Ismc) with c_n = c, and its `numerator`/`denominator` split is the fast

@@ -7,8 +7,8 @@
 /// only needs, at the current state, the quantities of Eq. (7).
 ///
 /// The methods are infallible and are called once per control step, so keep them plain (no
-/// allocation). Non-finite values propagate into u, except the input gain, which the controller
-/// checks.
+/// allocation). The controller checks what they return: a NaN or ±∞ value, or an input gain
+/// too small to divide by, is a typed [`IsmcError`](crate::IsmcError), never a non-finite u.
 pub trait AffinePlant<const N: usize> {
     /// The plant state x (e.g. `f64` or `[f64; 2]`).
     type State;
@@ -20,7 +20,9 @@ pub trait AffinePlant<const N: usize> {
     /// L_f^n h(x), the drift part of y^{(n)} (Eq. 6).
     fn lie_f_n_h(&self, x: &Self::State) -> f64;
 
-    /// L_g L_f^{n−1} h(x), the input gain of y^{(n)} (Eq. 6); must be non-zero.
+    /// L_g L_f^{n−1} h(x), the input gain of y^{(n)} (Eq. 6); must be non-zero: the law
+    /// divides by c_n times it, which must be a normal `f64`
+    /// ([`IsmcError::InputGainTooSmall`](crate::IsmcError::InputGainTooSmall)).
     fn lie_g_lie_f_n_minus_1_h(&self, x: &Self::State) -> f64;
 }
 

@@ -314,7 +314,8 @@ mod tests {
         }
         assert_eq!(
             IsmcError::InvalidBoundaryLayer(0.0).to_string(),
-            "boundary layer thickness must be positive and finite, got 0; the paper uses 0.05"
+            "boundary layer thickness must be positive and finite, got 0; give a finite width \
+             Δ > 0 (sat(s/Δ) and tanh(s/Δ) divide s by it)"
         );
     }
 
@@ -331,7 +332,7 @@ mod tests {
         assert_eq!(
             IsmcError::InvalidExponent { p: 4, q: 7 }.to_string(),
             "terminal exponent p/q = 4/7 is invalid: p and q must be odd positive integers \
-             with p < q (the paper uses 5/7)"
+             with p < q, so that s^(p/q) is real and odd and the reaching time is finite"
         );
         assert_relative_eq!(OddPower::PAPER.apply(-2.0), -(2f64.powf(5.0 / 7.0)));
     }

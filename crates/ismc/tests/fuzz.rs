@@ -214,8 +214,10 @@ proptest! {
     }
 
     /// Eq. (23) with gains across and ten times beyond the PSO bounds, at states and errors of
-    /// the IPMC's range: u is finite. With any inputs it never panics, and the only error is a
-    /// singular input gain.
+    /// the IPMC's range: u is finite. With any inputs it never panics, u is finite whenever it
+    /// is returned, and each error is the typed one for what was wrong: a zero or non-finite
+    /// input gain, one below the threshold (subnormal c·L_g h, or u overflowing), a non-finite
+    /// input, or a numerator that overflows from finite inputs.
     #[test]
     fn first_order_law_is_finite_on_the_pso_range(
         gains in pso_gains(),
@@ -230,9 +232,25 @@ proptest! {
             let s = law.surface(e1, integral);
             let u = law.control(-x / kappa, a / kappa, e1, s).unwrap();
             prop_assert!(u.is_finite(), "u = {} for {:?}", u, gains);
+            let divisor = any_lg * gains.surface_gain;
+            let inputs_finite = any_lf.is_finite() && any_e1.is_finite() && any_s.is_finite();
             match law.control(any_lf, any_lg, any_e1, any_s) {
-                Ok(_) => prop_assert!(any_lg.is_finite() && any_lg * gains.surface_gain != 0.0),
+                Ok(u) => {
+                    prop_assert!(u.is_finite());
+                    prop_assert!(divisor.is_finite() && divisor.abs() >= f64::MIN_POSITIVE);
+                }
                 Err(IsmcError::SingularInputGain(v)) => prop_assert_eq!(v.to_bits(), any_lg.to_bits()),
+                Err(IsmcError::InputGainTooSmall { gain, threshold }) => {
+                    prop_assert_eq!(gain.to_bits(), divisor.to_bits());
+                    // Up to the rounding of |numerator|/f64::MAX.
+                    prop_assert!(gain.abs() <= threshold * (1.0 + 1e-15));
+                    prop_assert!(threshold >= f64::MIN_POSITIVE);
+                    prop_assert!(gain.abs() < f64::MIN_POSITIVE || inputs_finite);
+                }
+                Err(IsmcError::NonFiniteInput { value, .. }) => {
+                    prop_assert!(!value.is_finite() && !inputs_finite);
+                }
+                Err(IsmcError::NumeratorOverflow { .. }) => prop_assert!(inputs_finite),
                 Err(other) => prop_assert!(false, "{:?}", other),
             }
         }

@@ -38,7 +38,7 @@ fn every_gain_is_validated_by_name() {
                 e.to_string(),
                 format!(
                     "gain `{name}` must be finite and >= 0, got {bad}; give a non-negative \
-                     number (the paper tunes k = 42.02, ξ = 90.68, μ = 0.89, δ = 0.0013)"
+                     number"
                 )
             );
         }
@@ -76,7 +76,7 @@ fn surface_gain_zero_or_non_finite_is_refused() {
             e.to_string(),
             format!(
                 "surface gain `surface_gain` (c, Eq. 22) must be positive and finite, got {c}; \
-                 the paper uses 0.34"
+                 the control law divides by c, so give a number > 0"
             )
         );
     }
@@ -107,7 +107,7 @@ fn boundary_layer_must_be_positive_and_finite() {
                 e.to_string(),
                 format!(
                     "boundary layer thickness must be positive and finite, got {delta}; \
-                     the paper uses 0.05"
+                     give a finite width Δ > 0 (sat(s/Δ) and tanh(s/Δ) divide s by it)"
                 )
             );
         }
@@ -130,10 +130,10 @@ fn exponents_must_be_odd_with_p_below_q() {
     ] {
         let e = OddPower::new(p, q).unwrap_err();
         assert_eq!(e, IsmcError::InvalidExponent { p, q });
-        assert!(
-            e.to_string()
-                .ends_with("p and q must be odd positive integers with p < q (the paper uses 5/7)")
-        );
+        assert!(e.to_string().ends_with(
+            "p and q must be odd positive integers with p < q, so that s^(p/q) is \
+                     real and odd and the reaching time is finite"
+        ));
     }
     assert!(OddPower::new(1, u32::MAX).is_ok());
 }

@@ -51,7 +51,8 @@ pub enum PsoError {
     /// The swarm's positions (`m · l` numbers) cannot be allocated at all.
     #[error(
         "a swarm of {swarm_size} particles in {dimension} dimensions has more positions than \
-         memory can address: use a smaller swarm (the paper uses 20)"
+         memory can address: use a smaller swarm or fewer dimensions (m · l positions must \
+         fit in memory)"
     )]
     SwarmTooLarge {
         /// The swarm size `m` given.
@@ -60,10 +61,10 @@ pub enum PsoError {
         dimension: usize,
     },
     /// The swarm size `m` is zero.
-    #[error("the swarm size m is 0: use at least 1 particle (the paper uses 20)")]
+    #[error("the swarm size m is 0: use at least 1 particle")]
     ZeroSwarm,
     /// The maximum number of generations `G_max` is zero.
-    #[error("the maximum number of generations G_max is 0: use at least 1 (the paper uses 200)")]
+    #[error("the maximum number of generations G_max is 0: use at least 1")]
     ZeroGenerations,
     /// The batch size is zero.
     #[error("the evaluation batch size is 0: use at least 1 (default 4)")]

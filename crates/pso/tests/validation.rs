@@ -259,7 +259,7 @@ fn swarms_too_large_to_allocate_are_refused() {
             dimension: 3
         }
     );
-    assert!(message.contains("use a smaller swarm (the paper uses 20)"));
+    assert!(message.contains("use a smaller swarm or fewer dimensions"));
     // A batch larger than the swarm is one batch, not an overflow of batch · l.
     let config = Config::builder([(0.0, 1.0); 3])
         .swarm_size(3)
@@ -288,11 +288,11 @@ fn every_message_names_the_value_and_a_fix() {
         ),
         (
             base().swarm_size(0),
-            "use at least 1 particle (the paper uses 20)",
+            "the swarm size m is 0: use at least 1 particle",
         ),
         (
             base().max_generations(0),
-            "use at least 1 (the paper uses 200)",
+            "generations G_max is 0: use at least 1",
         ),
         (base().batch_size(0), "use at least 1 (default 4)"),
         (
