@@ -8,6 +8,14 @@
 //!
 //! # Brief overview
 //!
+//! - Your own plant, the whole toolkit, nothing registered: write it once as an
+//!   [`InputAffine`] plant (ẋ = f(x) + g(x)(u + d), y = h(x), with its Lie derivatives), or as
+//!   any [`ContinuousPlant`]; put it in a [`ClosedLoop`] and a [`Setup`] with a [`Design`]
+//!   ([`StateIsmc::design`]: Eq. 7 for any relative degree, anti-windup on; [`Pid::design`]),
+//!   and [`tune_experiment`], [`tune_robust_experiment`] over [`Setup::family`],
+//!   [`MonteCarlo::over`] and [`ise_floor_of`] run on it; a [`Trajectory`] ([`SmoothSteps`],
+//!   [`Sine`]) gives the loop the reference and the law its derivatives from one definition.
+//!   `examples/van_der_pol.rs` and `examples/servo.rs` are complete studies.
 //! - [`ClosedLoop`] runs any [`Controller`] on a [`TruePlant`] with a reference and a
 //!   disturbance (any [`Signal`], usually a [`Waveform`]) over a [`SimulationConfig`] grid,
 //!   and returns a [`Run`]: an [`Outcome`] (`Completed`, `Diverged { t, reason }` or
@@ -128,7 +136,7 @@ pub use crate::robust::{
     tune_robust, tune_robust_experiment, tune_robust_with_checkpoints, tune_robust_with_order,
 };
 pub use crate::scenario::{ControllerConfig, Evaluator, RealizationKind, Scenario, SwitchingKind};
-pub use crate::signal::{Pulse, Signal, Sinusoid, Waveform};
+pub use crate::signal::{Pulse, Signal, Sine, Sinusoid, SmoothSteps, Trajectory, Waveform};
 pub use crate::simulate::{
     ClosedLoop, Criterion, Cutoff, DisturbancePeak, Divergence, InstructionSet, Metrics,
     ONSET_WINDOW, Outcome, Recorder, Run, Sample, SimdPath, SimulationConfig, convergence_time,

@@ -47,6 +47,20 @@ impl Default for SimulationConfig {
 }
 
 impl SimulationConfig {
+    /// A validated grid of period `ts` and `horizon` \[s\], one RK4 step per period.
+    ///
+    /// # Errors
+    /// As [`SimulationConfig::periods`].
+    pub fn new(ts: f64, horizon: f64) -> Result<Self, ScenarioError> {
+        let grid = Self {
+            ts,
+            horizon,
+            substeps: 1,
+        };
+        grid.periods()?;
+        Ok(grid)
+    }
+
     /// The largest number of control periods a run may have (2³²).
     pub const MAX_PERIODS: f64 = 4_294_967_296.0;
 

@@ -27,6 +27,14 @@ pub trait FeedForward<const N: usize> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Held;
 
+/// A trajectory gives the law its own derivatives, from the one definition the loop samples.
+impl<S: crate::Trajectory, const N: usize> FeedForward<N> for S {
+    #[inline]
+    fn reference(&self, t: f64, _sampled: f64) -> Reference<N> {
+        crate::Trajectory::reference(self, t)
+    }
+}
+
 impl<const N: usize> FeedForward<N> for Held {
     #[inline]
     fn reference(&self, _t: f64, sampled: f64) -> Reference<N> {
