@@ -397,3 +397,63 @@ fn a_constrained_user_tuning_holds_its_bound() {
     );
     assert!(tuned.fitness >= unconstrained.fitness);
 }
+
+#[test]
+fn the_library_ismc_on_a_limited_user_plant_does_not_wind_up_and_uses_the_sines_derivatives() {
+    let plant = Affine(VanDerPol { mu: 1.0 });
+    let sine = scenarios::Sine::new(0.0, 1.0, 1.0, 0.0).unwrap();
+    // A matched disturbance of −3 on [5, 8) s holds the input on its +2 limit.
+    let pulse = Waveform {
+        pulses: vec![scenarios::Pulse {
+            value: -3.0,
+            start: 5.0,
+            end: Some(8.0),
+        }],
+        ..Waveform::default()
+    };
+    let closed_loop = ClosedLoop::new(plant, sine, pulse, grid(30.0))
+        .unwrap()
+        .with_actuator(scenarios::Actuator::symmetric(2.0).unwrap())
+        .unwrap();
+    let design = StateIsmc::design(plant, sine);
+    let on = max_error_last_10s(&Setup::new(closed_loop.clone(), design.clone()));
+    let off = max_error_last_10s(&Setup::new(
+        closed_loop.clone(),
+        design.with_anti_windup(false),
+    ));
+    // The reference held between samples: the law misses the sine's derivatives.
+    let held = max_error_last_10s(&Setup::new(closed_loop, StateIsmc::design(plant, Held)));
+    // After the pulse the conditioned law settles back onto the sine; without anti-windup
+    // the integral wound up on the limit and the loop never recovers (max |e| ≈ 2.7 over the
+    // last 10 s); with the reference held, the law misses the sine's derivatives.
+    assert!(on.1 < 1e-3, "anti-windup on: {on:?}");
+    assert!(
+        off.0 > on.0 && off.1 > 1000.0 * on.1,
+        "anti-windup off: {off:?} against {on:?}"
+    );
+    assert!(
+        held.1 > 1000.0 * on.1,
+        "held reference: {held:?} against {on:?}"
+    );
+}
+
+/// (max |e| over [8, 12) s, max |e| over the last 10 s) of a 30 s run of the tuned gains of
+/// the example (k, ξ, μ, c, δ).
+fn max_error_last_10s<G: scenarios::Design<[f64; 2]>>(
+    setup: &Setup<scenarios::Sine, Waveform, Affine<VanDerPol, 2>, G>,
+) -> (f64, f64) {
+    let mut samples: Vec<scenarios::Sample<[f64; 2]>> = Vec::new();
+    let run = setup
+        .run(&[16.4, 20.0, 2.9, 2.4, 2.8], &mut samples)
+        .unwrap();
+    assert!(run.outcome.is_completed(), "{:?}", run.outcome);
+    assert!(run.metrics.peak_control <= 2.0);
+    let peak = |from: f64, to: f64| {
+        samples
+            .iter()
+            .filter(|s| s.t >= from && s.t < to)
+            .map(|s| s.error.abs())
+            .fold(0.0, f64::max)
+    };
+    (peak(8.0, 12.0), peak(20.0, 30.0))
+}
