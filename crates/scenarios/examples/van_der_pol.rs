@@ -65,5 +65,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "montecarlo_ise_p95": ise.p95, "completion_rate": summary.completion_rate,
     });
     println!("{json}");
+    if max_abs_error_last_10s > 1e-5 || run.metrics.peak_control > 2.0 {
+        return Err(format!("the tuned loop misses 1e-5 or |u| <= 2: {json}").into());
+    }
     Ok(())
 }

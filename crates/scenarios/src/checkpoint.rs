@@ -8,6 +8,7 @@
 //! swarm's state restores exactly ([`pso::Pso::resume`]) and every other number of the result
 //! (evaluations, abandoned, failed, simulated periods) is carried in the checkpoint.
 
+use std::collections::BTreeMap;
 use std::num::NonZeroUsize;
 
 use serde::{Deserialize, Serialize};
@@ -154,6 +155,10 @@ pub struct TuneCheckpoint {
     simulated_periods: u64,
     /// Wall-clock time of the run so far \[s\] (reported, never compared).
     wall_seconds: f64,
+    /// The failed evaluations so far, per reason (absent in checkpoints written before they
+    /// were counted, and when none failed).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    failures: BTreeMap<String, usize>,
     state: pso::State,
 }
 
@@ -163,13 +168,21 @@ impl TuneCheckpoint {
         state: pso::State,
         simulated_periods: u64,
         wall_seconds: f64,
+        failures: BTreeMap<String, usize>,
     ) -> Self {
         Self {
             header,
             simulated_periods,
             wall_seconds,
+            failures,
             state,
         }
+    }
+
+    /// The failed evaluations up to [`TuneCheckpoint::generation`], per reason.
+    #[must_use]
+    pub fn failures(&self) -> &BTreeMap<String, usize> {
+        &self.failures
     }
 
     /// Which run it belongs to.
@@ -208,12 +221,21 @@ impl TuneCheckpoint {
         &self.state
     }
 
-    pub(crate) fn into_parts(self) -> (CheckpointHeader, pso::State, u64, f64) {
+    pub(crate) fn into_parts(
+        self,
+    ) -> (
+        CheckpointHeader,
+        pso::State,
+        u64,
+        f64,
+        BTreeMap<String, usize>,
+    ) {
         (
             self.header,
             self.state,
             self.simulated_periods,
             self.wall_seconds,
+            self.failures,
         )
     }
 

@@ -39,8 +39,8 @@ pub struct StudyResult {
 ///
 /// The cases share each sample's plant, so sample by sample all cases run in lockstep
 /// ([`crate::ClosedLoop::evaluate_lockstep`]; the samples in parallel, in the fixed chunks of
-/// [`MonteCarlo::run`]). A record equals [`MonteCarlo::sample`]'s to rounding (the lockstep
-/// evaluates K and N in their fused form) and does not depend on the thread count.
+/// [`MonteCarlo::run`]). A record equals [`MonteCarlo::sample`]'s bit for bit (one kernel) and
+/// does not depend on the thread count.
 ///
 /// # Errors
 /// The first case whose controller or scenario does not validate, or the first sample plant
@@ -163,20 +163,12 @@ mod tests {
             .unwrap()
             .evaluate(&cases[0].controller.gains, None);
         assert_eq!(results[0].nominal_ise, Some(paper_ise.unwrap().metrics.ise));
-        // The lockstep records are MonteCarlo's, to rounding.
+        // The lockstep records are MonteCarlo's, bit for bit.
         for (case, result) in cases.iter().zip(&results) {
             let mut alone = scenario.clone();
             alone.controller = case.controller.clone();
             let (records, _) = MonteCarlo::new(&alone, &set).unwrap().run_all().unwrap();
-            assert_eq!(records.len(), result.records.len());
-            for (a, b) in records.iter().zip(&result.records) {
-                assert_eq!(
-                    (a.index, a.outcome, a.periods),
-                    (b.index, b.outcome, b.periods)
-                );
-                approx::assert_relative_eq!(a.ise, b.ise, max_relative = 1e-9);
-                approx::assert_relative_eq!(a.iae, b.iae, max_relative = 1e-9);
-            }
+            assert_eq!(records, result.records);
         }
     }
 }

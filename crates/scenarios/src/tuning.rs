@@ -233,8 +233,8 @@ impl<E: Experiment> TuningFitness<E> {
 /// The failed evaluations of a tuning, counted per reason: the reason is the error's message
 /// with its numbers left out (`"the closed loop diverged at t = # s: control input u = # is
 /// not finite"`), so failures of one kind count together whatever their values. The counts
-/// are sums, so they do not depend on threads; after a resume from a checkpoint they cover the
-/// resumed part of the run.
+/// are sums, so they do not depend on threads; a checkpoint saves them, so a resumed run
+/// reports those of the uninterrupted one.
 #[derive(Debug, Default)]
 pub struct Failures(Mutex<BTreeMap<String, usize>>);
 
@@ -352,7 +352,8 @@ pub struct TuneResult {
     /// Evaluations that failed (diverged runs, gains the controller refused; ranked +∞).
     pub failed: usize,
     /// The failed evaluations counted per reason (the reason's message with its numbers left
-    /// out, [`Failures`]); the counts add up to `failed` in a run that was not resumed.
+    /// out, [`Failures`]); the counts add up to `failed` (unless the run was resumed from a
+    /// checkpoint written before failures were counted).
     pub failures: BTreeMap<String, usize>,
     /// The last generation run.
     pub generations: usize,
@@ -625,31 +626,42 @@ where
         .build()?;
     let pso = Pso::new(config);
     let start = Instant::now();
-    let (result, simulated, wall_seconds) = match checkpoints {
+    let counted = || failures.map(Failures::counts).unwrap_or_default();
+    let (result, simulated, wall_seconds, failures) = match checkpoints {
         None => {
             let result = pso.run(fitness, observer)?;
-            (result, simulated_periods(), start.elapsed().as_secs_f64())
+            let wall = start.elapsed().as_secs_f64();
+            (result, simulated_periods(), wall, counted())
         }
         Some((checkpoints, header)) => {
             let (every, resume, save) = checkpoints.into_parts();
             // The fitness counts from its creation; a resumed run adds the saved count.
             let at_start = simulated_periods();
-            let (resumed, saved_periods, saved_wall) = match resume {
+            let (resumed, saved_periods, saved_wall, saved_failures) = match resume {
                 Some(checkpoint) => {
                     checkpoint.check(&header)?;
-                    let (_, state, periods, wall) = checkpoint.into_parts();
-                    (Some(state), periods, wall)
+                    let (_, state, periods, wall, failed) = checkpoint.into_parts();
+                    (Some(state), periods, wall, failed)
                 }
-                None => (None, 0, 0.0),
+                None => (None, 0, 0.0, BTreeMap::new()),
             };
             let periods_now = || saved_periods + simulated_periods().saturating_sub(at_start);
             let wall_now = || saved_wall + start.elapsed().as_secs_f64();
+            // The fitness counts from its creation; a resumed run adds the saved counts.
+            let failures_now = || {
+                let mut all = saved_failures.clone();
+                for (reason, n) in counted() {
+                    *all.entry(reason).or_insert(0) += n;
+                }
+                all
+            };
             let mut checkpoint = |state: &pso::State| {
                 save(&TuneCheckpoint::new(
                     header.clone(),
                     state.clone(),
                     periods_now(),
                     wall_now(),
+                    failures_now(),
                 ))
             };
             let mut state = match resumed {
@@ -670,10 +682,9 @@ where
                     checkpoint(&state)?;
                 }
             };
-            (result, periods_now(), wall_now())
+            (result, periods_now(), wall_now(), failures_now())
         }
     };
-    let failures = failures.map(Failures::counts).unwrap_or_default();
     if result.evaluations > 0 && result.failed_evaluations == result.evaluations {
         let mut reason = match fitness.cost(&result.best_position) {
             Err(e) => e.to_string(),

@@ -1,41 +1,34 @@
-//! The tuner's lockstep path against the plain `ClosedLoop::run`, sample by sample.
+//! The tuner's lockstep path against the plain `ClosedLoop::run`, sample by sample and bit for
+//! bit (one kernel), and both against SPEC §4's independent trajectory.
 
 use scenarios::{
     AnyController, ClosedLoop, ControllerConfig, ControllerKind, Criterion, Cutoff, Outcome,
     RealizationKind, Sample, Scenario, Waveform,
 };
 
-/// Relative difference, with an absolute floor for values that pass through 0.
+/// Relative difference, with an absolute floor for values that pass through 0 (against the
+/// independent reference of SPEC §4, which rounds differently).
 fn close(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-6)
 }
 
-/// y and x pointwise to 1e-9 relative; e, u and s, which cross 0 (e = y − r cancels), to
-/// 1e-9 of their peak over the run.
+/// The two trajectories bit for bit: `run` is the one-lane case of the lockstep kernel.
 fn assert_same_trajectory(plain: &[Sample], lockstep: &[Sample], what: &str) {
     assert_eq!(plain.len(), lockstep.len(), "{what}: length");
-    let peak = |f: fn(&Sample) -> f64| plain.iter().map(|s| f(s).abs()).fold(0.0, f64::max);
-    let (peak_e, peak_u) = (peak(|s| s.error), peak(|s| s.input));
-    let peak_s = peak(|s| s.surface.unwrap_or(0.0));
     for (p, l) in plain.iter().zip(lockstep) {
-        assert_eq!(p.t, l.t, "{what}");
-        assert_eq!(p.reference, l.reference, "{what}");
-        for (name, a, b) in [("y", p.output, l.output), ("x", p.state, l.state)] {
-            assert!(close(a, b), "{what}: {name} at t = {}: {a} vs {b}", p.t);
-        }
-        for (name, a, b, scale) in [
-            ("e", p.error, l.error, peak_e),
-            ("u", p.input, l.input, peak_u),
-            (
-                "s",
-                p.surface.unwrap_or(0.0),
-                l.surface.unwrap_or(0.0),
-                peak_s,
-            ),
+        for (name, a, b) in [
+            ("t", p.t, l.t),
+            ("r", p.reference, l.reference),
+            ("y", p.output, l.output),
+            ("x", p.state, l.state),
+            ("e", p.error, l.error),
+            ("u", p.input, l.input),
+            ("s", p.surface.unwrap_or(0.0), l.surface.unwrap_or(0.0)),
         ] {
-            assert!(
-                (a - b).abs() <= 1e-9 * scale,
-                "{what}: {name} at t = {}: {a} vs {b} (peak {scale})",
+            assert_eq!(
+                a.to_bits(),
+                b.to_bits(),
+                "{what}: {name} at t = {}: {a} vs {b}",
                 p.t
             );
         }

@@ -266,11 +266,14 @@ fn a_box_that_does_not_fit_the_design_is_refused_with_the_gain_names() {
     assert_eq!(narrowed.gains()[3].name, "surface_gain");
 }
 
-/// ẋ = 10⁶·x + 1 + u: every run leaves the floats within a few periods.
+/// ẋ = a·x + b + u + d, y = x.
 #[derive(Debug, Clone, Copy)]
-struct Explosive;
+struct Linear {
+    a: f64,
+    b: f64,
+}
 
-impl scenarios::ContinuousPlant for Explosive {
+impl scenarios::ContinuousPlant for Linear {
     type State = f64;
     type Point = ();
     fn initial_state(&self) -> f64 {
@@ -281,14 +284,20 @@ impl scenarios::ContinuousPlant for Explosive {
         *x
     }
     fn rhs(&self, x: &f64, (): &(), u: f64, d: f64) -> f64 {
-        1e6 * x + 1.0 + u + d
+        self.a * x + self.b + u + d
     }
 }
+
+/// ẋ = 10⁶·x + 1 + u: every run leaves the floats within a few periods.
+const EXPLOSIVE: Linear = Linear { a: 1e6, b: 1.0 };
+
+/// ẋ = −x + u.
+const LAG: Linear = Linear { a: -1.0, b: 0.0 };
 
 #[test]
 fn a_user_tuning_in_which_every_evaluation_fails_is_an_error_counting_its_reasons() {
     let closed_loop = ClosedLoop::new(
-        Explosive,
+        EXPLOSIVE,
         Waveform::step(1.0, 0.0),
         Waveform::default(),
         grid(1.0),
@@ -311,30 +320,11 @@ fn a_user_tuning_in_which_every_evaluation_fails_is_an_error_counting_its_reason
     assert!(reason.contains("is not finite"), "{reason}");
 }
 
-/// ẋ = −x + u + d, y = x.
-#[derive(Debug, Clone, Copy)]
-struct Lag;
-
-impl scenarios::ContinuousPlant for Lag {
-    type State = f64;
-    type Point = ();
-    fn initial_state(&self) -> f64 {
-        0.0
-    }
-    fn point(&self, _: &f64) {}
-    fn output(&self, x: &f64, (): &()) -> f64 {
-        *x
-    }
-    fn rhs(&self, x: &f64, (): &(), u: f64, d: f64) -> f64 {
-        -x + u + d
-    }
-}
-
 #[test]
 fn the_ise_floor_of_a_first_order_user_plant_bounds_its_tuned_pid() {
     let loop_of = |limit: f64| {
         ClosedLoop::new(
-            Lag,
+            LAG,
             Waveform::step(0.5, 0.0),
             Waveform::default(),
             grid(3.0),
@@ -366,7 +356,7 @@ fn the_ise_floor_of_a_first_order_user_plant_bounds_its_tuned_pid() {
 #[test]
 fn a_constrained_user_tuning_holds_its_bound() {
     let closed_loop = ClosedLoop::new(
-        Lag,
+        LAG,
         Waveform::step(0.5, 0.0),
         Waveform::default(),
         grid(3.0),

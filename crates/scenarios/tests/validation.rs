@@ -26,8 +26,8 @@ fn a_bad_control_period_is_named_with_a_fix() {
         assert_eq!(
             e.to_string(),
             format!(
-                "control period ts must be positive and finite (seconds), got {ts}; the paper \
-                 uses 0.001"
+                "control period ts must be positive and finite (seconds), got {ts}; give the \
+                 sampling period of your controller"
             )
         );
     }
