@@ -377,9 +377,10 @@ mod tests {
             }
             .validate()
             .unwrap_err();
-            assert!(
-                matches!(e, ScenarioError::InvalidSensor { what: "state_noise", value } if value.to_bits() == bad.to_bits())
-            );
+            let ScenarioError::InvalidSensor { what, value } = e else {
+                panic!("{e:?}")
+            };
+            assert_eq!((what, value.to_bits()), ("state_noise", bad.to_bits()));
         }
     }
 

@@ -1,9 +1,9 @@
 //! Numerical faults are reported, never hidden, so a failed run cannot pass for a good one: a
 //! closed-loop run whose state leaves the plant's domain, or whose reference, disturbance,
 //! plant output or control turns non-finite, ends as `Diverged { t, reason }` with the metrics
-//! of the periods before; random ISMC gains across and far beyond the PSO box never panic and never give a NaN
-//! metric; a diverged candidate costs +∞ and the swarm keeps going. Seeded, so CI is
-//! deterministic.
+//! of the periods before; random ISMC gains across and far beyond the PSO box never panic and
+//! never give a NaN metric; a diverged candidate costs +∞ and the swarm keeps going. Seeded,
+//! so CI is deterministic.
 
 use ipmc_plant::Plant;
 use proptest::prelude::*;

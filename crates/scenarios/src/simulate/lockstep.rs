@@ -120,6 +120,13 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
             }
         };
 
+        // The sensor's state noise, `dim` values a period (empty without it, and never read
+        // without the stages). Tested lane by lane: a kernel instance of its own (a const
+        // parameter, as `STAGES`) changed how the compiler inlined the other instances, and
+        // cost runs without state noise up to 14 % more instructions (callgrind); this test
+        // costs about 1 % with the stages and nothing without them.
+        let state_noise: &[f64] = if STAGES { &self.state_noise } else { &[] };
+        let dim = self.state_components;
         'periods: for k in 0..self.periods {
             if lanes.is_empty() {
                 break;
@@ -144,83 +151,79 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
             } else {
                 0.0
             };
-            // This period's state noise, if the sensor has any (never without the stages).
-            let state_noise = if STAGES {
-                let dim = self.state_components;
-                self.state_noise.get(k * dim..(k + 1) * dim)
-            } else {
-                None
-            };
             let mut i = 0;
             while let Some(lane) = lanes.get_mut(i) {
                 let y = lane.y;
-                if !y.is_finite() {
-                    // Before the controller sees it and the metrics count it.
-                    let reason = Divergence::NonFiniteOutput { value: y };
-                    finish(lanes.swap_remove(i), diverged(t, reason));
-                    continue;
-                }
-                let e = y - r;
-                let measured = if STAGES {
-                    self.sensor.measure(y, noise)
-                } else {
-                    y
-                };
-                let state = match state_noise {
-                    Some(n) => lane.x.perturbed(n),
-                    None => lane.x,
-                };
-                let (lower, upper) = if STAGES {
-                    self.actuator.limits(lane.u, ts)
-                } else {
-                    (f64::NEG_INFINITY, f64::INFINITY)
-                };
-                let obs = Observation {
-                    t,
-                    reference: r,
-                    output: measured,
-                    state,
-                    applied: lane.u,
-                    lower_limit: lower,
-                    upper_limit: upper,
-                };
-                let ended = match lane.controller.control(&obs) {
-                    Err(reason) => Some(diverged(t, reason)),
-                    Ok(action) if !action.u.is_finite() => {
-                        Some(diverged(t, Divergence::Control { u: action.u }))
-                    }
-                    Ok(action) => {
-                        let command = action.u;
-                        // lower ≤ upper by the actuator's validation (and u_{k−1} within them).
-                        let u = if STAGES {
-                            command.max(lower).min(upper)
-                        } else {
-                            command
-                        };
-                        lane.u = u;
-                        record(
-                            lane.slot,
-                            &Sample {
-                                t,
-                                reference: r,
-                                output: y,
-                                measured,
-                                command,
-                                input: u,
-                                error: e,
-                                surface: action.surface,
-                                state: lane.x,
-                            },
-                        );
-                        lane.acc.add(t, r, e, u);
-                        lane.cutoff.and_then(|cutoff| {
-                            let partial = lane.acc.partial(cutoff.criterion) * ts;
-                            (partial > cutoff.limit).then_some(Outcome::Abandoned {
-                                t,
-                                lower_bound: partial,
+                // A y_k that is not finite ends the lane before its controller sees it and the
+                // period counts.
+                let ended = if y.is_finite() {
+                    let e = y - r;
+                    let measured = if STAGES {
+                        self.sensor.measure(y, noise)
+                    } else {
+                        y
+                    };
+                    let state = if state_noise.is_empty() {
+                        lane.x
+                    } else {
+                        // Period k's values start at k·dim; `perturbed` reads the first dim.
+                        lane.x
+                            .perturbed(state_noise.get(k * dim..).unwrap_or_default())
+                    };
+                    let (lower, upper) = if STAGES {
+                        self.actuator.limits(lane.u, ts)
+                    } else {
+                        (f64::NEG_INFINITY, f64::INFINITY)
+                    };
+                    let obs = Observation {
+                        t,
+                        reference: r,
+                        output: measured,
+                        state,
+                        applied: lane.u,
+                        lower_limit: lower,
+                        upper_limit: upper,
+                    };
+                    match lane.controller.control(&obs) {
+                        Err(reason) => Some(diverged(t, reason)),
+                        Ok(action) if !action.u.is_finite() => {
+                            Some(diverged(t, Divergence::Control { u: action.u }))
+                        }
+                        Ok(action) => {
+                            let command = action.u;
+                            // lower ≤ upper by the actuator's validation (and u_{k−1} within them).
+                            let u = if STAGES {
+                                command.max(lower).min(upper)
+                            } else {
+                                command
+                            };
+                            lane.u = u;
+                            record(
+                                lane.slot,
+                                &Sample {
+                                    t,
+                                    reference: r,
+                                    output: y,
+                                    measured,
+                                    command,
+                                    input: u,
+                                    error: e,
+                                    surface: action.surface,
+                                    state: lane.x,
+                                },
+                            );
+                            lane.acc.add(t, r, e, u);
+                            lane.cutoff.and_then(|cutoff| {
+                                let partial = lane.acc.partial(cutoff.criterion) * ts;
+                                (partial > cutoff.limit).then_some(Outcome::Abandoned {
+                                    t,
+                                    lower_bound: partial,
+                                })
                             })
-                        })
+                        }
                     }
+                } else {
+                    Some(diverged(t, Divergence::NonFiniteOutput { value: y }))
                 };
                 match ended {
                     Some(outcome) => finish(lanes.swap_remove(i), outcome),

@@ -867,11 +867,11 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
         } else {
             0.0
         };
-        // The state noise of this period (one component), if the sensor has any.
+        // The state noise of this period (the IPMC's one component; 0 without it).
         let state_noise = if STAGES {
-            cl.state_noise.get(k).copied()
+            cl.state_noise.get(k).copied().unwrap_or(0.0)
         } else {
-            None
+            0.0
         };
         // Outputs and the control law, block by block. A lane whose output is not finite is
         // ended below, before this period counts, as the scalar kernel ends it before its
@@ -907,16 +907,18 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
             } else {
                 (y, [f64::NEG_INFINITY; B], [f64::INFINITY; B])
             };
-            // x + n per lane, as `StateVector::perturbed` of the scalar kernel.
-            let state = match state_noise {
-                Some(n) => {
-                    let mut state = x;
-                    for i in 0..B {
-                        state[i] += n;
-                    }
-                    state
+            // x + n per lane, as `StateVector::perturbed` of the scalar kernel; without state
+            // noise n = 0, and x + 0 is x to the bit: x ≥ 0 is finite and never −0 (x(0) = +0,
+            // and a sum is −0 only if both terms are). Measured: no more instructions than
+            // passing x (callgrind, the portable build), where a branch on the noise cost 1 %.
+            let state = if STAGES {
+                let mut state = x;
+                for i in 0..B {
+                    state[i] += state_noise;
                 }
-                None => x,
+                state
+            } else {
+                x
             };
             let obs = BlockObservation {
                 reference: r,
@@ -926,9 +928,11 @@ fn kernel<const B: usize, const STAGES: bool, R: Signal, D: Signal, L: VectorLaw
                 upper,
             };
             let command = law.control(b, &obs);
-            // y = N(x) + Δ·√G(x) is finite for every x in the domain unless the product
-            // overflows (a huge Δ or output coefficient), so it is tested with the command.
-            bad_lane |= any_lane::<B>(|i| !command[i].is_finite() | !y[i].is_finite());
+            // y = N(x) + Δ·√G(x) is finite for every x in the domain unless a product
+            // overflows (a Δ or an output coefficient near f64::MAX), so it is tested with the
+            // command, by one addition: the sum is not finite if either is not (or, rarely,
+            // if it overflows; the search below then finds no lane to end).
+            bad_lane |= any_lane::<B>(|i| !(command[i] + y[i]).is_finite());
             block.command = command;
         }
         if bad_lane {
