@@ -56,7 +56,7 @@ pub enum ScenarioError {
     /// A sensor setting is not valid.
     #[error("sensor `{what}` must be finite and >= 0, got {value}; 0 switches it off")]
     InvalidSensor {
-        /// `noise` or `quantization`.
+        /// `noise`, `state_noise` or `quantization`.
         what: &'static str,
         /// The offending value.
         value: f64,
