@@ -495,24 +495,11 @@ impl<R: Signal, D: Signal, P: ContinuousPlant> ClosedLoop<R, D, P> {
     #[must_use]
     pub fn with_plant(&self, plant: P) -> Self
     where
-        R: Clone,
-        D: Clone,
+        Self: Clone,
     {
-        Self {
-            plant,
-            reference: self.reference.clone(),
-            disturbance: self.disturbance.clone(),
-            config: self.config,
-            periods: self.periods,
-            onsets: self.onsets.clone(),
-            actuator: self.actuator,
-            sensor: self.sensor,
-            noise: self.noise.clone(),
-            state_noise: self.state_noise.clone(),
-            state_components: self.state_components,
-            simd: self.simd,
-            signals: self.signals.clone(),
-        }
+        let mut sample = self.clone();
+        sample.plant = plant;
+        sample
     }
 
     /// Whether `other` is this loop with another plant: the same grid, signals, stages, noise

@@ -224,15 +224,12 @@ impl<P, T, const N: usize> IsmcDesign<P, T, N> {
         T: Clone,
     {
         let expected = N + 3;
-        if gains.len() != expected || N == 0 || N > SURFACE_GAINS.len() + 1 {
-            return Err(wrong_count(
-                NAME,
-                expected,
-                "k, ξ, μ, c₁ … c_{n−1}, δ",
-                gains.len(),
-            ));
-        }
-        let (&[k, xi, mu], rest) = gains.split_at(3) else {
+        let split = gains
+            .split_first_chunk::<3>()
+            .and_then(|(&[k, xi, mu], rest)| Some((k, xi, mu, rest.split_last()?)));
+        let Some((k, xi, mu, (&delta, coefficients))) =
+            split.filter(|_| gains.len() == expected && N > 0 && N <= SURFACE_GAINS.len() + 1)
+        else {
             return Err(wrong_count(
                 NAME,
                 expected,
@@ -240,8 +237,6 @@ impl<P, T, const N: usize> IsmcDesign<P, T, N> {
                 gains.len(),
             ));
         };
-        let (coefficients, delta) = rest.split_at(rest.len() - 1);
-        let delta = delta.first().copied().unwrap_or(f64::NAN);
         let surface = SlidingSurface::<N>::new(coefficients, delta)?;
         let reaching = ReachingLaw::new(
             ReachingGains::new(k, xi, mu)?,
